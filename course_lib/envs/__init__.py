@@ -1,0 +1,6 @@
+"""Environments, each a :class:`gymnasium.Env` passing ``check_env``, with batched forms."""
+from .batched import TabularBatchEnv
+from .gridworld import BARRIER_MAP, DEFAULT_MAP, GridWorld
+from .mountain_car import MountainCar, MountainCarBatch
+
+__all__ = ["GridWorld", "DEFAULT_MAP", "BARRIER_MAP", "MountainCar", "MountainCarBatch", "TabularBatchEnv"]

@@ -1,0 +1,417 @@
+r"""Finite Markov decision processes and their Bellman equations.
+
+A finite MDP is the tuple :math:`(\mathcal S, \mathcal A, P, R, \gamma)` of the thesis's
+section 2.2, with
+
+.. math::
+
+    P^a_{ss'} = \Pr\{s_{t+1}=s' \mid s_t=s, a_t=a\}                      \qquad (2.3)
+
+    R^a_{ss'} = E\{r_{t+1} \mid s_t=s, a_t=a, s_{t+1}=s'\}               \qquad (2.4)
+
+Only the expected one-step reward :math:`r(s,a) = \sum_{s'} P^a_{ss'} R^a_{ss'}`
+enters any value function, so :class:`FiniteMDP` stores ``R`` as an ``(S, A)`` array
+(an ``(S, A, S)`` array is accepted and reduced by that sum).
+
+For a stochastic policy :math:`\pi(s,a)` (an ``(S, A)`` row-stochastic matrix) write
+:math:`P_\pi(s,s') = \sum_a \pi(s,a) P^a_{ss'}` and :math:`r_\pi(s) = \sum_a \pi(s,a) r(s,a)`.
+The Bellman *expectation* equation for :math:`V^\pi` of (2.7) is the linear system
+
+.. math::  V^\pi = r_\pi + \gamma P_\pi V^\pi \iff (I - \gamma P_\pi) V^\pi = r_\pi,
+
+and :math:`Q^\pi(s,a) = r(s,a) + \gamma \sum_{s'} P^a_{ss'} V^\pi(s')` is (2.8).
+The Bellman *optimality* operator of (2.11),
+
+.. math::  (T v)(s) = \max_a \sum_{s'} P^a_{ss'} [R^a_{ss'} + \gamma v(s')],
+
+is a :math:`\gamma`-contraction in the sup-norm, so value iteration
+:math:`v_{k+1} = T v_k` converges to :math:`V^*` with
+:math:`\|v_k - V^*\|_\infty \le \gamma^k \|v_0 - V^*\|_\infty`.  A greedy policy
+(2.13) with respect to :math:`Q^*` of (2.12) is optimal.
+
+Array shapes used throughout (``S`` states, ``A`` actions):
+
+=========  ============  =====================================================
+name       shape         meaning
+=========  ============  =====================================================
+``P``      (S, A, S)     transition probabilities :math:`P^a_{ss'}`, eq. (2.3)
+``R``      (S, A)        expected reward :math:`r(s,a)`, from eq. (2.4)
+``pi``     (S, A)        stochastic policy :math:`\pi(s,a)`, rows sum to 1
+``v``      (S,)          state values :math:`V(s)`, eq. (2.7)
+``q``      (S, A)        action values :math:`Q(s,a)`, eq. (2.8)
+``mu0``    (S,)          start-state distribution
+=========  ============  =====================================================
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import numbers
+
+import numpy as np
+
+from .rng import as_generator
+
+__all__ = ["FiniteMDP", "MDPSolution"]
+
+_ATOL = 1e-8
+
+
+def _as_float_array(x, name: str) -> np.ndarray:
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be an array of numbers; got {type(x).__name__}") from exc
+    if np.isnan(arr).any():
+        idx = tuple(int(i) for i in np.argwhere(np.isnan(arr))[0])
+        raise ValueError(f"{name} contains NaN (first at index {idx})")
+    if np.isinf(arr).any():
+        idx = tuple(int(i) for i in np.argwhere(np.isinf(arr))[0])
+        raise ValueError(f"{name} contains an infinite value (first at index {idx})")
+    return arr
+
+
+def _check_distribution_rows(arr: np.ndarray, name: str, what: str) -> None:
+    """Raise if ``arr`` (..., n) has a negative entry or a last-axis sum != 1."""
+    if (arr < 0).any():
+        idx = tuple(int(i) for i in np.argwhere(arr < 0)[0])
+        raise ValueError(f"{name} must be non-negative; {name}[{', '.join(map(str, idx))}] = {arr[idx]:.6g}")
+    sums = arr.sum(axis=-1)
+    bad = np.abs(sums - 1.0) > _ATOL
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise ValueError(
+            f"{name}[{', '.join(map(str, idx))}] must sum to 1 ({what}); "
+            f"{name}[{', '.join(map(str, idx))}] sums to {sums[idx]:.6g}"
+        )
+
+
+@dataclass(frozen=True)
+class MDPSolution:
+    """What a solver returns.
+
+    Attributes
+    ----------
+    v : ndarray, shape (S,)
+        State values, :math:`V^*` up to the solver's tolerance.
+    q : ndarray, shape (S, A)
+        Action values :math:`Q(s,a) = r(s,a) + \\gamma \\sum_{s'} P^a_{ss'} v(s')`.
+    policy : ndarray, shape (S, A)
+        A deterministic greedy policy (one-hot rows), eq. (2.13).
+    n_iter : int
+        Iterations the solver took.
+    method : str
+        ``"value_iteration"`` or ``"policy_iteration"``.
+    history : ndarray, shape (n_iter,)
+        Value iteration: :math:`\\|v_{k+1} - v_k\\|_\\infty` per sweep.  Policy iteration:
+        the number of states whose action changed in each improvement step.
+    """
+
+    v: np.ndarray
+    q: np.ndarray
+    policy: np.ndarray
+    n_iter: int
+    method: str
+    history: np.ndarray = field(repr=False)
+
+
+class FiniteMDP:
+    """A finite, discounted MDP with exact solvers.
+
+    Parameters
+    ----------
+    P : array_like, shape (S, A, S)
+        Transition probabilities :math:`P^a_{ss'}` of eq. (2.3); ``P[s, a]`` sums to 1.
+    R : array_like, shape (S, A) or (S, A, S)
+        Expected reward.  ``(S, A)``: :math:`r(s,a)`.  ``(S, A, S)``: :math:`R^a_{ss'}` of
+        eq. (2.4), reduced to :math:`r(s,a)=\\sum_{s'}P^a_{ss'}R^a_{ss'}`.
+    gamma : float
+        Discount factor of eq. (2.6), ``0 <= gamma < 1``.
+    state_names, action_names : sequence of str, optional
+        Labels for printing and plotting.
+
+    Raises
+    ------
+    ValueError
+        Wrong shapes, NaN/inf entries, negative probabilities, a row ``P[s, a]`` that
+        does not sum to 1 (the message names ``(s, a)`` and its sum), ``gamma`` outside
+        ``[0, 1)``.
+    TypeError
+        ``gamma`` not a real number, or arrays that are not numeric.
+
+    Examples
+    --------
+    A two-state chain: action 0 stays, action 1 switches; reward 1 for being in state 1.
+
+    >>> P = [[[1, 0], [0, 1]], [[0, 1], [1, 0]]]
+    >>> R = [[0, 0], [1, 1]]
+    >>> mdp = FiniteMDP(P, R, gamma=0.9)
+    >>> mdp.value_iteration().v.round(6)
+    array([ 9., 10.])
+    """
+
+    def __init__(self, P, R, gamma, *, state_names=None, action_names=None):
+        P = _as_float_array(P, "P")
+        if P.ndim != 3 or P.shape[0] != P.shape[2] or P.shape[0] == 0 or P.shape[1] == 0:
+            raise ValueError(f"P must have shape (S, A, S) with S, A >= 1; got shape {P.shape}")
+        S, A, _ = P.shape
+        _check_distribution_rows(P, "P", "a distribution over next states")
+        R = _as_float_array(R, "R")
+        if R.shape == (S, A, S):
+            R = np.einsum("ijk,ijk->ij", P, R)
+        elif R.shape != (S, A):
+            raise ValueError(f"R must have shape (S, A) = {(S, A)} or (S, A, S) = {(S, A, S)}; got {R.shape}")
+        if isinstance(gamma, bool) or not isinstance(gamma, numbers.Real):
+            raise TypeError(f"gamma must be a real number in [0, 1); got {type(gamma).__name__}")
+        gamma = float(gamma)
+        if not 0.0 <= gamma < 1.0:  # also rejects NaN
+            raise ValueError(f"gamma must satisfy 0 <= gamma < 1; got {gamma}")
+        self.P = P
+        self.P.setflags(write=False)
+        self.R = R
+        self.R.setflags(write=False)
+        self.gamma = gamma
+        self.n_states, self.n_actions = S, A
+        self.state_names = list(state_names) if state_names is not None else [str(s) for s in range(S)]
+        self.action_names = list(action_names) if action_names is not None else [str(a) for a in range(A)]
+        if len(self.state_names) != S or len(self.action_names) != A:
+            raise ValueError(
+                f"need {S} state names and {A} action names; got {len(self.state_names)} and {len(self.action_names)}"
+            )
+
+    def __repr__(self) -> str:
+        return f"FiniteMDP(S={self.n_states}, A={self.n_actions}, gamma={self.gamma})"
+
+    # ------------------------------------------------------------------ checks
+    def check_policy(self, pi) -> np.ndarray:
+        """Validate a stochastic policy and return it as a float array of shape (S, A)."""
+        pi = _as_float_array(pi, "pi")
+        if pi.shape != (self.n_states, self.n_actions):
+            raise ValueError(f"pi must have shape (S, A) = {(self.n_states, self.n_actions)}; got {pi.shape}")
+        _check_distribution_rows(pi, "pi", "a distribution over actions")
+        return pi
+
+    def _check_v(self, v, name: str = "v") -> np.ndarray:
+        v = _as_float_array(v, name)
+        if v.shape != (self.n_states,):
+            raise ValueError(f"{name} must have shape (S,) = ({self.n_states},); got {v.shape}")
+        return v
+
+    def _check_dist(self, mu, name: str) -> np.ndarray:
+        mu = self._check_v(mu, name)
+        _check_distribution_rows(mu[None, :], name, "a distribution over states")
+        return mu
+
+    # --------------------------------------------------------- policy-induced
+    def transition_matrix(self, pi) -> np.ndarray:
+        """:math:`P_\\pi(s, s') = \\sum_a \\pi(s,a) P^a_{ss'}`, shape (S, S)."""
+        pi = self.check_policy(pi)
+        return np.einsum("sa,sat->st", pi, self.P)
+
+    def reward_vector(self, pi) -> np.ndarray:
+        """:math:`r_\\pi(s) = \\sum_a \\pi(s,a) r(s,a)`, shape (S,)."""
+        pi = self.check_policy(pi)
+        return np.einsum("sa,sa->s", pi, self.R)
+
+    def policy_evaluation(self, pi) -> np.ndarray:
+        """Exact :math:`V^\\pi` of eq. (2.7) by solving :math:`(I-\\gamma P_\\pi)V = r_\\pi`.
+
+        Parameters
+        ----------
+        pi : array_like, shape (S, A)
+
+        Returns
+        -------
+        v : ndarray, shape (S,)
+        """
+        P_pi, r_pi = self.transition_matrix(pi), self.reward_vector(pi)
+        return np.linalg.solve(np.eye(self.n_states) - self.gamma * P_pi, r_pi)
+
+    def bellman_expectation(self, v, pi) -> np.ndarray:
+        """:math:`(T^\\pi v)(s) = \\sum_a \\pi(s,a) [r(s,a) + \\gamma \\sum_{s'} P^a_{ss'} v(s')]`, shape (S,)."""
+        pi = self.check_policy(pi)
+        return np.einsum("sa,sa->s", pi, self.q_from_v(v))
+
+    def q_from_v(self, v) -> np.ndarray:
+        """One-step look-ahead :math:`q(s,a) = r(s,a) + \\gamma \\sum_{s'} P^a_{ss'} v(s')`, shape (S, A).
+
+        With ``v`` = :math:`V^\\pi` this is :math:`Q^\\pi` of eq. (2.8); with :math:`V^*`, :math:`Q^*`.
+        """
+        v = self._check_v(v)
+        return self.R + self.gamma * self.P @ v
+
+    # ------------------------------------------------------------- optimality
+    def bellman_optimality(self, v) -> np.ndarray:
+        """The optimality operator of eq. (2.11): :math:`(Tv)(s) = \\max_a q(s,a)`, shape (S,)."""
+        return self.q_from_v(v).max(axis=1)
+
+    def bellman_optimality_q(self, q) -> np.ndarray:
+        """Eq. (2.12): :math:`(Tq)(s,a) = r(s,a) + \\gamma \\sum_{s'} P^a_{ss'} \\max_{a'} q(s',a')`, shape (S, A)."""
+        q = _as_float_array(q, "q")
+        if q.shape != (self.n_states, self.n_actions):
+            raise ValueError(f"q must have shape (S, A) = {(self.n_states, self.n_actions)}; got {q.shape}")
+        return self.q_from_v(q.max(axis=1))
+
+    def greedy_policy(self, q, *, tol: float = 1e-12) -> np.ndarray:
+        """Deterministic greedy policy of eq. (2.13) as one-hot rows, shape (S, A).
+
+        Ties (actions within ``tol`` of the maximum) go to the lowest action index,
+        so the result is reproducible.
+        """
+        q = _as_float_array(q, "q")
+        if q.shape != (self.n_states, self.n_actions):
+            raise ValueError(f"q must have shape (S, A) = {(self.n_states, self.n_actions)}; got {q.shape}")
+        best = np.argmax(q >= q.max(axis=1, keepdims=True) - tol, axis=1)
+        return np.eye(self.n_actions)[best]
+
+    def value_iteration(self, tol: float = 1e-10, *, v0=None, max_iter: int = 100_000) -> MDPSolution:
+        """Iterate :math:`v_{k+1} = T v_k` (eq. 2.11) until :math:`\\|v_{k+1}-v_k\\|_\\infty \\le \\text{tol}\\,(1-\\gamma)/\\gamma`.
+
+        The stopping rule guarantees :math:`\\|v_{k+1} - V^*\\|_\\infty \\le \\text{tol}`, because
+        :math:`\\|v_{k+1}-V^*\\| \\le \\frac{\\gamma}{1-\\gamma}\\|v_{k+1}-v_k\\|` for a
+        :math:`\\gamma`-contraction.
+
+        Parameters
+        ----------
+        tol : float
+            Target sup-norm error of the returned ``v``; must be > 0.
+        v0 : array_like, shape (S,), optional
+            Start point; zeros by default.
+        max_iter : int
+            Raise ``RuntimeError`` if not converged by then.
+        """
+        if not (isinstance(tol, numbers.Real) and tol > 0):
+            raise ValueError(f"tol must be a positive number; got {tol!r}")
+        v = np.zeros(self.n_states) if v0 is None else self._check_v(v0, "v0").copy()
+        threshold = tol * (1 - self.gamma) / self.gamma if self.gamma > 0 else tol
+        history = []
+        for k in range(1, max_iter + 1):
+            v_new = self.bellman_optimality(v)
+            delta = float(np.max(np.abs(v_new - v)))
+            history.append(delta)
+            v = v_new
+            if delta <= threshold:
+                q = self.q_from_v(v)
+                return MDPSolution(v, q, self.greedy_policy(q), k, "value_iteration", np.array(history))
+        raise RuntimeError(f"value iteration did not reach tol={tol} in {max_iter} sweeps (last change {delta:.3g})")
+
+    def policy_iteration(self, pi0=None, *, max_iter: int = 10_000) -> MDPSolution:
+        """Howard's policy iteration: exact evaluation, then greedy improvement (2.13).
+
+        Stops when the greedy policy no longer changes; at that point
+        :math:`V^{\\pi}` satisfies the optimality equation (2.11) exactly (to
+        round-off), so it is :math:`V^*`.  Ties keep the current action, so the loop
+        cannot cycle between equally good policies.
+
+        Parameters
+        ----------
+        pi0 : array_like, shape (S, A), optional
+            Initial policy; uniform by default.
+        """
+        pi = np.full((self.n_states, self.n_actions), 1.0 / self.n_actions) if pi0 is None else self.check_policy(pi0)
+        history = []
+        current = None
+        for k in range(1, max_iter + 1):
+            v = self.policy_evaluation(pi)
+            q = self.q_from_v(v)
+            best = q.max(axis=1, keepdims=True)
+            is_best = q >= best - 1e-12 * max(1.0, float(np.abs(best).max()))
+            if current is not None and is_best[np.arange(self.n_states), current].all():
+                new = current  # keep ties: no state can still improve
+            else:
+                new = np.argmax(is_best, axis=1)
+            changed = self.n_states if current is None else int((new != current).sum())
+            history.append(changed)
+            if current is not None and changed == 0:
+                return MDPSolution(v, q, np.eye(self.n_actions)[new], k, "policy_iteration", np.array(history))
+            current = new
+            pi = np.eye(self.n_actions)[current]
+        raise RuntimeError(f"policy iteration did not converge in {max_iter} steps")
+
+    # ---------------------------------------------------------- distributions
+    def stationary_distribution(self, pi) -> np.ndarray:
+        """The stationary distribution :math:`d_\\pi` with :math:`d_\\pi^T P_\\pi = d_\\pi^T`, shape (S,).
+
+        Solves the stacked system :math:`[P_\\pi^T - I;\\ \\mathbf 1^T] d = [0; 1]`.
+
+        Raises
+        ------
+        ValueError
+            If the chain under ``pi`` has more than one recurrent class, so the
+            stationary distribution is not unique.
+        """
+        P_pi = self.transition_matrix(pi)
+        S = self.n_states
+        M = P_pi.T - np.eye(S)
+        rank = np.linalg.matrix_rank(M, tol=1e-10)
+        if rank < S - 1:
+            raise ValueError(
+                f"the stationary distribution under this policy is not unique: the chain has "
+                f"{S - rank} closed recurrent classes (need exactly 1)"
+            )
+        A = np.vstack([M, np.ones((1, S))])
+        b = np.zeros(S + 1)
+        b[-1] = 1.0
+        d, *_ = np.linalg.lstsq(A, b, rcond=None)
+        d = np.clip(d, 0.0, None)
+        return d / d.sum()
+
+    def discounted_state_distribution(self, pi, mu0) -> np.ndarray:
+        """Normalised discounted visitation :math:`d^\\pi_\\gamma = (1-\\gamma)\\sum_t \\gamma^t \\Pr\\{s_t = s\\}`, shape (S,).
+
+        Equivalently :math:`d^T = (1-\\gamma)\\,\\mu_0^T (I - \\gamma P_\\pi)^{-1}`.  It sums to 1
+        and gives the start-state value as an average reward,
+        :math:`\\mu_0^T V^\\pi = \\frac{1}{1-\\gamma}\\, d^T r_\\pi` (checked in the tests).
+
+        Parameters
+        ----------
+        pi : array_like, shape (S, A)
+        mu0 : array_like, shape (S,)
+            Start-state distribution.
+        """
+        mu0 = self._check_dist(mu0, "mu0")
+        P_pi = self.transition_matrix(pi)
+        d = np.linalg.solve((np.eye(self.n_states) - self.gamma * P_pi).T, mu0)
+        return (1.0 - self.gamma) * d
+
+    # ------------------------------------------------------------- simulation
+    def sample_trajectories(self, pi, mu0, n_steps: int, *, n_runs: int = 1, rng=None):
+        """Simulate ``n_runs`` independent trajectories of ``n_steps`` steps at once.
+
+        Parameters
+        ----------
+        pi : array_like, shape (S, A)
+        mu0 : array_like, shape (S,)
+        n_steps : int
+        n_runs : int
+        rng : None, int or numpy.random.Generator
+
+        Returns
+        -------
+        states : ndarray of int, shape (n_runs, n_steps + 1)
+        actions : ndarray of int, shape (n_runs, n_steps)
+        rewards : ndarray of float, shape (n_runs, n_steps)
+            ``rewards[:, t]`` is the expected reward :math:`r(s_t, a_t)`.
+        """
+        pi = self.check_policy(pi)
+        mu0 = self._check_dist(mu0, "mu0")
+        for name, n in (("n_steps", n_steps), ("n_runs", n_runs)):
+            if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
+                raise ValueError(f"{name} must be a positive integer; got {n!r}")
+        g = as_generator(rng)
+        cum_pi, cum_P = np.cumsum(pi, axis=1), np.cumsum(self.P, axis=2)
+        states = np.empty((n_runs, n_steps + 1), dtype=np.int64)
+        actions = np.empty((n_runs, n_steps), dtype=np.int64)
+        states[:, 0] = _inverse_cdf(np.cumsum(mu0)[None, :], g.random(n_runs))
+        for t in range(n_steps):
+            s = states[:, t]
+            actions[:, t] = _inverse_cdf(cum_pi[s], g.random(n_runs))
+            states[:, t + 1] = _inverse_cdf(cum_P[s, actions[:, t]], g.random(n_runs))
+        rewards = self.R[states[:, :-1], actions]
+        return states, actions, rewards
+
+
+def _inverse_cdf(cdf: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Row-wise inverse-CDF sampling: index of the first ``cdf[i] > u[i]``; shapes (N, K), (N,) -> (N,)."""
+    cdf = cdf / cdf[:, -1:]  # last entry exactly 1.0, so a zero-probability tail is never drawn
+    idx = (cdf <= u[:, None]).sum(axis=1)
+    return np.minimum(idx, cdf.shape[1] - 1)
