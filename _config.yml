@@ -44,6 +44,7 @@ launch_buttons:
   thebe: false
 
 html:
+  favicon: book/_static/favicon.png
   use_repository_button: true
   use_issues_button: false
   use_edit_page_button: false
@@ -69,6 +70,8 @@ sphinx:
     bibtex_default_style: plain
     suppress_warnings: ["mystnb.unknown_mime_type"]
     html_show_copyright: true
+    html_context:
+      default_mode: light
     mathjax3_config:
       tex:
         macros:

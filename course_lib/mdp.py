@@ -100,7 +100,7 @@ class MDPSolution:
     n_iter : int
         Iterations the solver took.
     method : str
-        ``"value_iteration"`` or ``"policy_iteration"``.
+        ``"value_iteration"``, ``"policy_iteration"`` or ``"linear_programming"``.
     history : ndarray, shape (n_iter,)
         Value iteration: :math:`\\|v_{k+1} - v_k\\|_\\infty` per sweep.  Policy iteration:
         the number of states whose action changed in each improvement step.
@@ -326,6 +326,29 @@ class FiniteMDP:
             current = new
             pi = np.eye(self.n_actions)[current]
         raise RuntimeError(f"policy iteration did not converge in {max_iter} steps")
+
+    def linear_programming(self) -> MDPSolution:
+        """:math:`V^*` as the solution of a linear programme (solved by ``scipy.optimize.linprog``).
+
+        The optimality equation (2.11) is non-linear (a max), but :math:`V^*` is the
+        *smallest* :math:`v` with :math:`v(s) \\ge r(s,a) + \\gamma\\sum_{s'}P^a_{ss'}v(s')` for all
+        :math:`(s,a)`, so
+
+        .. math::  V^* = \\arg\\min_v \\textstyle\\sum_s v(s) \\quad\\text{s.t.}\\quad
+                   (\\gamma P^a - I)\\, v \\le -r(\\cdot, a)\\ \\ \\forall a.
+
+        ``n_iter`` is the solver's iteration count.
+        """
+        from scipy.optimize import linprog
+
+        S, A = self.n_states, self.n_actions
+        A_ub = (self.gamma * self.P - np.eye(S)[:, None, :]).reshape(S * A, S)
+        res = linprog(np.ones(S), A_ub=A_ub, b_ub=-self.R.reshape(S * A), bounds=[(None, None)] * S,
+                      method="highs", options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10})
+        if not res.success:
+            raise RuntimeError(f"linprog failed: {res.message}")
+        q = self.q_from_v(res.x)
+        return MDPSolution(res.x, q, self.greedy_policy(q), int(res.nit), "linear_programming", np.array([res.fun]))
 
     # ---------------------------------------------------------- distributions
     def stationary_distribution(self, pi) -> np.ndarray:

@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dest=_vendor/static
-stamp="$dest/.assets-v1"
+stamp="$dest/.assets-v3"
 if [ -f "$stamp" ]; then
   echo "offline assets: already present in $dest"
   exit 0
@@ -16,7 +16,8 @@ command -v npm >/dev/null || { echo "offline assets: npm not found; install Node
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 ( cd "$tmp" && npm pack --silent mathjax@3.2.2 @jupyter-widgets/html-manager@1.0.6 requirejs@2.3.7 >/dev/null )
-rm -rf "$dest" && mkdir -p "$dest/mathjax" "$dest/widgets"
+hm="$dest/book/@jupyter-widgets/html-manager/dist"  # fonts load relative to the page (book/*.html)
+rm -rf "$dest" && mkdir -p "$dest/mathjax" "$dest/widgets" "$hm"
 for t in "$tmp"/*.tgz; do mkdir -p "$tmp/x/$(basename "$t" .tgz)"; tar -xzf "$t" -C "$tmp/x/$(basename "$t" .tgz)"; done
 mj="$tmp/x/mathjax-3.2.2/package/es5"
 cp "$mj/tex-mml-chtml.js" "$dest/mathjax/"
@@ -24,9 +25,8 @@ mkdir -p "$dest/mathjax/output/chtml/fonts" "$dest/mathjax/input/tex"
 cp -r "$mj/output/chtml/fonts/woff-v2" "$dest/mathjax/output/chtml/fonts/"
 cp -r "$mj/input/tex/extensions" "$dest/mathjax/input/tex/"
 cp -r "$mj/ui" "$mj/a11y" "$dest/mathjax/"
-cp "$tmp"/x/jupyter-widgets-html-manager-1.0.6/package/dist/embed-amd.js "$dest/widgets/"
-cp "$tmp"/x/jupyter-widgets-html-manager-1.0.6/package/dist/*.{woff,woff2,ttf,eot,svg} "$dest/widgets/"
-cp "$tmp"/x/jupyter-widgets-html-manager-1.0.6/package/dist/[0-9]*.embed.js "$dest/widgets/" 2>/dev/null || true
+dist="$tmp"/x/jupyter-widgets-html-manager-1.0.6/package/dist
+cp "$dist"/embed-amd.js "$dist"/*.woff "$dist"/*.woff2 "$dist"/*.ttf "$dist"/*.eot "$dist"/*.svg "$hm/"
 cp "$tmp"/x/requirejs-2.3.7/package/require.js "$dest/widgets/"
 touch "$stamp"
 echo "offline assets: MathJax 3.2.2, html-manager 1.0.6, require.js 2.3.7 -> $dest ($(du -sh "$dest" | cut -f1))"

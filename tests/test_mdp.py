@@ -211,3 +211,10 @@ def test_arrays_are_read_only():
     mdp = two_state()
     with pytest.raises(ValueError):
         mdp.P[0, 0, 0] = 0.5
+
+
+def test_linear_programming_agrees():
+    mdp = random_mdp(gamma=0.9)
+    lp, pi_ = mdp.linear_programming(), mdp.policy_iteration()
+    np.testing.assert_allclose(lp.v, pi_.v, atol=1e-8)
+    np.testing.assert_allclose(two_state().linear_programming().v, [9, 10], atol=1e-8)

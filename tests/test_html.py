@@ -1,0 +1,174 @@
+"""Open the built HTML book in headless Chromium and check what a reader sees.
+
+Run after ``make book`` (``make test`` does both).  The pages are served from a
+local HTTP server on 127.0.0.1 that records every request, so a missing asset shows
+up as a 404 here; the browser has no network, so anything fetched from elsewhere fails
+and shows up in its console log.
+"""
+from __future__ import annotations
+
+import functools
+import http.server
+import shutil
+import threading
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+HTML = ROOT / "_build" / "html"
+CHROMIUM, CHROMEDRIVER = shutil.which("chromium"), shutil.which("chromedriver")
+
+PAGES = {  # page -> what must be on it
+    "book/intro.html": {"math": False, "widgets": False},
+    "book/01_rl_problem.html": {"math": True, "widgets": False},
+    "book/02_finite_mdps.html": {"math": True, "widgets": True},
+    "book/notation.html": {"math": True, "widgets": False},
+    "book/glossary.html": {"math": False, "widgets": False},
+    "book/bibliography.html": {"math": False, "widgets": False},  # pybtex renders $\lambda$ as λ
+}
+
+pytestmark = pytest.mark.skipif(not (CHROMIUM and CHROMEDRIVER),
+                                reason="needs Debian's chromium and chromium-driver (make deps installs them)")
+
+
+class _Recorder(http.server.SimpleHTTPRequestHandler):
+    log: list
+
+    def log_request(self, code="-", size="-"):
+        self.log.append((self.path, int(code) if str(code).isdigit() else 0))
+
+    def log_message(self, *args):
+        pass
+
+
+@pytest.fixture(scope="module")
+def server():
+    if not (HTML / "index.html").exists():
+        pytest.fail("no built book at _build/html: run `make book` first")
+    log: list = []
+    handler = functools.partial(type("H", (_Recorder,), {"log": log}), directory=str(HTML))
+    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    thread = threading.Thread(target=httpd.serve_forever, daemon=True)
+    thread.start()
+    yield f"http://127.0.0.1:{httpd.server_address[1]}", log
+    httpd.shutdown()
+
+
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory):
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    opts = webdriver.ChromeOptions()
+    opts.binary_location = CHROMIUM
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                 "--disable-dev-shm-usage", "--window-size=1280,900",
+                 f"--user-data-dir={tmp_path_factory.mktemp('chromium-profile')}"):
+        opts.add_argument(flag)
+    opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
+    driver.set_page_load_timeout(60)
+    driver.set_script_timeout(60)
+    yield driver
+    driver.quit()
+
+
+WAIT_FOR_MATHJAX = """
+const done = arguments[arguments.length - 1];
+const t0 = Date.now();
+(function poll() {
+  if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
+    MathJax.startup.promise.then(() => done("typeset"), e => done("error: " + e));
+  } else if (Date.now() - t0 > 20000) { done("no MathJax"); }
+  else { setTimeout(poll, 100); }
+})();
+"""
+
+RAW_MATH_LEFT = """
+const body = document.querySelector('main') || document.body;
+const copy = body.cloneNode(true);
+copy.querySelectorAll('pre, code, script, style, textarea, mjx-container, .highlight').forEach(e => e.remove());
+const text = copy.textContent;
+return ['\\\\(', '\\\\[', '$$', '\\\\begin{'].filter(d => text.includes(d));
+"""
+
+BROKEN_IMAGES = """
+return Array.from(document.images).filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.src);
+"""
+
+
+@pytest.fixture(scope="module")
+def pages(server, browser):
+    """Load every page once; return {page: facts about its rendered DOM}."""
+    base, log = server
+    facts = {}
+    for page, expect in PAGES.items():
+        start = len(log)
+        browser.get(f"{base}/{page}")
+        mathjax = browser.execute_async_script(WAIT_FOR_MATHJAX)
+        if expect["widgets"]:
+            browser.execute_async_script(
+                "const done = arguments[0]; const t0 = Date.now();"
+                "(function poll(){ if (document.querySelector('.widget-slider, .jupyter-widgets .widget-slider')"
+                " || Date.now() - t0 > 20000) done(); else setTimeout(poll, 100); })();")
+        facts[page] = {
+            "mathjax": mathjax,
+            "n_math": browser.execute_script("return document.querySelectorAll('mjx-container').length"),
+            "raw_math": browser.execute_script(RAW_MATH_LEFT),
+            "broken_images": browser.execute_script(BROKEN_IMAGES),
+            "n_images": browser.execute_script("return document.images.length"),
+            "foreign": browser.execute_script(
+                "return performance.getEntriesByType('resource').map(e => e.name)"
+                ".filter(n => !n.startsWith(location.origin) && !n.startsWith('data:'))"),
+            "failed": [(p, c) for p, c in log[start:] if c >= 400],
+            "console": [e["message"] for e in browser.get_log("browser") if e["level"] == "SEVERE"],
+            "n_sliders": browser.execute_script("return document.querySelectorAll('.widget-slider').length"),
+            "eqno": browser.execute_script("return document.querySelectorAll('span.eqno').length"),
+            "text": browser.execute_script("return document.body.innerText"),
+            "html": browser.page_source,
+        }
+    return facts
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_math_is_typeset(pages, page):
+    f = pages[page]
+    if PAGES[page]["math"]:
+        assert f["mathjax"] == "typeset", f"MathJax did not finish on {page}: {f['mathjax']}"
+        assert f["n_math"] > 0, f"no MathJax output on {page}"
+    else:  # Sphinx only loads MathJax where there is math
+        assert f["mathjax"] in ("typeset", "no MathJax"), f["mathjax"]
+    assert not f["raw_math"], f"raw TeX delimiters left on {page}: {f['raw_math']}"
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_every_resource_loaded(pages, page):
+    f = pages[page]
+    assert not f["failed"], f"requests that failed on {page}: {f['failed']}"
+    assert not f["foreign"], f"resources fetched from outside the book on {page}: {f['foreign']}"
+    assert not f["console"], f"browser errors on {page}: {f['console']}"
+    assert not f["broken_images"], f"images that did not load on {page}: {f['broken_images']}"
+
+
+def test_chapters_have_figures_numbered_equations_and_cross_references(pages):
+    for page in ("book/01_rl_problem.html", "book/02_finite_mdps.html"):
+        f = pages[page]
+        assert f["n_images"] >= 3, f"{page} shows {f['n_images']} images"
+        assert f["eqno"] >= 3, f"{page} has {f['eqno']} numbered equations"
+        assert "??" not in f["text"], f"unresolved reference on {page}"
+        assert "Exercise" in f["text"] and "Solution" in f["text"]
+        assert "bibliography.html#" in f["html"], f"no resolved citation on {page}"
+    ch02 = pages["book/02_finite_mdps.html"]["text"]
+    assert "Theorem" in ch02 and "Proof" in ch02 and "Definition" in ch02
+
+
+def test_widget_renders_offline(pages):
+    assert pages["book/02_finite_mdps.html"]["n_sliders"] >= 1, "the gamma slider did not render"
+
+
+def test_bibliography_lists_every_entry(pages):
+    text = pages["book/bibliography.html"]["text"]
+    for name in ("Aberdeen", "Witten", "Tedrake", "Hindsight Experience Replay", "Policy Continuation"):
+        assert name in text
