@@ -44,7 +44,7 @@ unit: $(STAMP)
 	$(BIN)/python -m pytest tests course_lib --ignore=tests/test_html.py
 
 lab: $(STAMP)
-	$(BIN)/jupyter lab $(ROOT_FLAG) book/intro.md
+	$(BIN)/jupyter lab $(ROOT_FLAG) book/01_rl_problem.ipynb
 
 strip: $(STAMP)
 	$(BIN)/python scripts/nbtool.py strip book/*.ipynb

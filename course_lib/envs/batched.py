@@ -20,7 +20,17 @@ import numpy as np
 from ..mdp import _as_float_array, _check_distribution_rows, _inverse_cdf
 from ..rng import as_generator
 
-__all__ = ["TabularBatchEnv"]
+__all__ = ["TabularBatchEnv", "check_batch_actions"]
+
+
+def check_batch_actions(actions, n_envs: int, n_actions: int) -> np.ndarray:
+    """Validate one action per copy: an integer array of shape ``(n_envs,)`` in ``[0, n_actions)``."""
+    a = np.asarray(actions)
+    if a.shape != (n_envs,) or not np.issubdtype(a.dtype, np.integer):
+        raise ValueError(f"actions must be an integer array of shape ({n_envs},); got {a.dtype} {a.shape}")
+    if a.min() < 0 or a.max() >= n_actions:
+        raise ValueError(f"actions must lie in [0, {n_actions}); got values in [{a.min()}, {a.max()}]")
+    return a
 
 
 class TabularBatchEnv:
@@ -95,11 +105,7 @@ class TabularBatchEnv:
     def step(self, actions):
         if self.s is None:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(actions)
-        if a.shape != (self.n_envs,) or not np.issubdtype(a.dtype, np.integer):
-            raise ValueError(f"actions must be an integer array of shape ({self.n_envs},); got {a.dtype} {a.shape}")
-        if a.min() < 0 or a.max() >= self.n_actions:
-            raise ValueError(f"actions must lie in [0, {self.n_actions}); got values in [{a.min()}, {a.max()}]")
+        a = check_batch_actions(actions, self.n_envs, self.n_actions)
         s_next = _inverse_cdf(self.cum_P[self.s, a], self.rng.random(self.n_envs))
         reward = self.reward[self.s, a, s_next]
         self.t += 1

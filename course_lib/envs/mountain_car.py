@@ -29,6 +29,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..rng import as_generator
+from .batched import check_batch_actions
+
 __all__ = ["MountainCar", "MountainCarBatch", "mountain_car_step",
            "P_MIN", "P_MAX", "V_MAX", "THRUST", "GRAVITY", "MAX_STEPS"]
 
@@ -171,8 +174,6 @@ class MountainCarBatch:
     """
 
     def __init__(self, n_envs: int, actions: int = 2, *, max_steps: int = MAX_STEPS, rng=None):
-        from ..rng import as_generator
-
         if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
             raise ValueError(f"n_envs must be a positive integer; got {n_envs!r}")
         self.single = MountainCar(actions, max_steps=max_steps)  # validates actions/max_steps
@@ -188,8 +189,6 @@ class MountainCarBatch:
 
     def reset(self, *, seed=None, state=None):
         """Start all copies; ``state`` (n_envs, 2) fixes the starts.  Returns ``(obs, info)``."""
-        from ..rng import as_generator
-
         if seed is not None:
             self.rng = as_generator(seed)
         if state is not None:
@@ -205,11 +204,7 @@ class MountainCarBatch:
     def step(self, actions):
         if self.p is None:
             raise RuntimeError("call reset() before step()")
-        actions = np.asarray(actions)
-        if actions.shape != (self.n_envs,) or not np.issubdtype(actions.dtype, np.integer):
-            raise ValueError(f"actions must be an integer array of shape ({self.n_envs},); got {actions.dtype} {actions.shape}")
-        if actions.min() < 0 or actions.max() >= len(self.thrusts):
-            raise ValueError(f"actions must lie in [0, {len(self.thrusts)}); got values in [{actions.min()}, {actions.max()}]")
+        actions = check_batch_actions(actions, self.n_envs, len(self.thrusts))
         self.p, self.v, terminated = mountain_car_step(self.p, self.v, self.thrusts[actions])
         self.t += 1
         truncated = ~terminated & (self.t >= self.max_steps)
