@@ -1,0 +1,1 @@
+"""Policy-gradient methods of the thesis, chapter 3: exact quantities and learners."""

@@ -1,0 +1,164 @@
+r"""Exact performance measures and gradients of a parameterised policy on a finite (PO)MDP.
+
+With :math:`\pi_\theta(s,a) = \mu_a(\theta, y(s))`, :math:`d` the stationary distribution of
+:math:`P_\pi` and rewards :math:`r(s,a)` (received as :math:`r_{t+1}` after acting in
+:math:`s_t`):
+
+* average reward :math:`\eta(\theta) = \sum_s d(s) \sum_a \pi(s,a) r(s,a)`;
+* its gradient (the average-reward policy-gradient theorem)
+
+  .. math:: \nabla\eta = \sum_s d(s) \sum_a \nabla\pi(s,a)\, \tilde Q(s,a),
+
+  with the *differential* action values :math:`\tilde Q = r - \eta + P h`,
+  :math:`(I - P_\pi)h = r_\pi - \eta\mathbf 1`, :math:`d^T h = 0`;
+* Baxter & Bartlett's discounted approximation, the quantity GPOMDP estimates,
+
+  .. math:: \nabla_\beta\eta = \sum_s d(s) \sum_a \nabla\pi(s,a)\, Q_\beta(s,a), \qquad
+            Q_\beta = r + \beta P J_\beta, \quad J_\beta = (I - \beta P_\pi)^{-1} r_\pi,
+
+  which tends to :math:`\nabla\eta` as :math:`\beta \to 1` (eq. 3.9): :math:`Q_\beta =
+  \eta/(1-\beta) + \tilde Q + o(1)` and :math:`\sum_a \nabla\pi(s,a) = 0` kills the first term;
+* the discounted start-state objective :math:`J_\gamma = \mu_0^T V^\pi_\gamma` for episodic use,
+  :math:`\nabla J_\gamma = \frac{1}{1-\gamma}\sum_s d^\pi_\gamma(s)\sum_a \nabla\pi(s,a)Q^\pi_\gamma(s,a)`.
+
+All gradients have the shape of ``theta``, (K, A).
+"""
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from ..mdp import FiniteMDP
+from ..policies import SoftmaxPolicy
+
+__all__ = ["average_reward", "average_reward_gradient", "differential_q", "beta_gradient",
+           "gpomdp_expectation", "discounted_objective", "discounted_objective_gradient",
+           "optimal_average_reward"]
+
+
+def _check(mdp, policy):
+    if not isinstance(mdp, FiniteMDP):
+        raise TypeError(f"mdp must be a FiniteMDP; got {type(mdp).__name__}")
+    if not isinstance(policy, SoftmaxPolicy):
+        raise TypeError(f"policy must be a SoftmaxPolicy; got {type(policy).__name__}")
+    if policy.obs_of.size != mdp.n_states or policy.n_actions != mdp.n_actions:
+        raise ValueError(f"policy is for S={policy.obs_of.size}, A={policy.n_actions}; "
+                         f"the MDP has S={mdp.n_states}, A={mdp.n_actions}")
+
+
+def _check_beta(beta):
+    if isinstance(beta, bool) or not isinstance(beta, numbers.Real) or not 0.0 <= beta < 1.0:
+        raise ValueError(f"beta must satisfy 0 <= beta < 1; got {beta!r}")
+    return float(beta)
+
+
+def average_reward(mdp: FiniteMDP, policy: SoftmaxPolicy, theta) -> float:
+    """:math:`\\eta(\\theta) = d^T r_\\pi`."""
+    _check(mdp, policy)
+    pi = policy.state_matrix(theta)
+    return float(mdp.stationary_distribution(pi) @ mdp.reward_vector(pi))
+
+
+def differential_q(mdp: FiniteMDP, policy: SoftmaxPolicy, theta):
+    """Differential action values :math:`\\tilde Q` (S, A), with :math:`\\eta` and :math:`d` (S,)."""
+    _check(mdp, policy)
+    pi = policy.state_matrix(theta)
+    P_pi, r_pi = mdp.transition_matrix(pi), mdp.reward_vector(pi)
+    d = mdp.stationary_distribution(pi)
+    eta = float(d @ r_pi)
+    S = mdp.n_states
+    h = np.linalg.solve(np.eye(S) - P_pi + np.outer(np.ones(S), d), r_pi - eta)  # d^T h = 0
+    return mdp.R - eta + mdp.P @ h, eta, d
+
+
+def average_reward_gradient(mdp: FiniteMDP, policy: SoftmaxPolicy, theta) -> np.ndarray:
+    """Exact :math:`\\nabla\\eta(\\theta)`, shape (K, A)."""
+    q, _, d = differential_q(mdp, policy, theta)
+    return np.einsum("s,sakb,sa->kb", d, policy.state_grad(theta), q)
+
+
+def beta_gradient(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, beta: float) -> np.ndarray:
+    """Baxter & Bartlett's :math:`\\nabla_\\beta\\eta(\\theta)`, shape (K, A); tends to :math:`\\nabla\\eta` as beta -> 1 (3.9)."""
+    _check(mdp, policy)
+    beta = _check_beta(beta)
+    pi = policy.state_matrix(theta)
+    P_pi, r_pi = mdp.transition_matrix(pi), mdp.reward_vector(pi)
+    d = mdp.stationary_distribution(pi)
+    J = np.linalg.solve(np.eye(mdp.n_states) - beta * P_pi, r_pi)
+    q_beta = mdp.R + beta * mdp.P @ J
+    return np.einsum("s,sakb,sa->kb", d, policy.state_grad(theta), q_beta)
+
+
+def gpomdp_expectation(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, beta: float, T: int) -> np.ndarray:
+    """Exact :math:`E[\\Delta_T]` of the GPOMDP estimate after ``T`` steps, shape (K, A).
+
+    For a path started from the stationary distribution with :math:`z_0 = 0`,
+    :math:`E[r_{t+1} z_{t+1}] = \\sum_{k=0}^{t}\\beta^k c_k` with
+    :math:`c_k = E[r_{t+1}\\nabla\\ln\\mu(a_{t-k})]`, so
+    :math:`E[\\Delta_T] = \\sum_{k<T} \\beta^k c_k (T-k)/T`; as :math:`T\\to\\infty` this is
+    :func:`beta_gradient`.  The gap between the two is the estimator's finite-path bias.
+    """
+    _check(mdp, policy)
+    beta = _check_beta(beta)
+    if isinstance(T, bool) or not isinstance(T, numbers.Integral) or T < 1:
+        raise ValueError(f"T must be a positive integer; got {T!r}")
+    pi = policy.state_matrix(theta)
+    P_pi, r_pi = mdp.transition_matrix(pi), mdp.reward_vector(pi)
+    d = mdp.stationary_distribution(pi)
+    w = np.einsum("s,sakb->sakb", d, policy.state_grad(theta))      # d(s) grad pi(s, a)
+    total = np.einsum("sakb,sa->kb", w, mdp.R)                       # k = 0 term, weight 1
+    u = r_pi
+    for k in range(1, T):
+        weight = beta ** k * (T - k) / T
+        if weight < 1e-17:
+            break
+        total = total + weight * np.einsum("sakb,sa->kb", w, mdp.P @ u)
+        u = P_pi @ u
+    return total
+
+
+def discounted_objective(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, mu0) -> float:
+    """:math:`J_\\gamma(\\theta) = \\mu_0^T V^\\pi_\\gamma` with the MDP's own ``gamma``."""
+    _check(mdp, policy)
+    return float(np.asarray(mu0) @ mdp.policy_evaluation(policy.state_matrix(theta)))
+
+
+def discounted_objective_gradient(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, mu0) -> np.ndarray:
+    """Exact :math:`\\nabla J_\\gamma(\\theta)` (policy-gradient theorem, start-state form), shape (K, A)."""
+    _check(mdp, policy)
+    pi = policy.state_matrix(theta)
+    q = mdp.q_from_v(mdp.policy_evaluation(pi))
+    d = mdp.discounted_state_distribution(pi, mu0)
+    return np.einsum("s,sakb,sa->kb", d, policy.state_grad(theta), q) / (1.0 - mdp.gamma)
+
+
+def optimal_average_reward(mdp: FiniteMDP, policy: SoftmaxPolicy, *, n_starts: int = 8, rng=0):
+    """Best :math:`\\eta` over the policy class, by L-BFGS on the exact gradient from several starts.
+
+    For a fully observable MDP with a tabular policy this is the MDP's optimal average
+    reward (approached as :math:`\\|\\theta\\| \\to \\infty`); for a POMDP it is the best
+    *memoryless* stochastic policy, which dynamic programming does not give.
+
+    Returns
+    -------
+    eta_star : float
+    theta_star : ndarray, shape (K, A)
+    """
+    from scipy.optimize import minimize
+
+    from ..rng import as_generator
+
+    _check(mdp, policy)
+    g = as_generator(rng)
+    best = (-np.inf, None)
+    for i in range(n_starts):
+        x0 = np.zeros(policy.shape) if i == 0 else g.normal(scale=2.0, size=policy.shape)
+        res = minimize(lambda x: -average_reward(mdp, policy, x.reshape(policy.shape)),
+                       x0.ravel(),
+                       jac=lambda x: -average_reward_gradient(mdp, policy, x.reshape(policy.shape)).ravel(),
+                       method="L-BFGS-B", bounds=[(-30, 30)] * x0.size)
+        eta = average_reward(mdp, policy, res.x.reshape(policy.shape))
+        if eta > best[0]:
+            best = (eta, res.x.reshape(policy.shape))
+    return best

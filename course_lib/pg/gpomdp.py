@@ -1,0 +1,109 @@
+r"""Baxter & Bartlett: GPOMDP (gradient estimation) and OLPOMDP (on-line learning), eqs. (3.9)–(3.11).
+
+Eligibility trace and update, thesis eqs. (3.10)–(3.11) and its Algorithm 1:
+
+.. math::
+
+    z_{t+1} = \beta z_t + \frac{\nabla\mu_{u_t}(\theta, y_t)}{\mu_{u_t}(\theta, y_t)}       \qquad (3.10)
+
+    \theta_{t+1} = \theta_t + \alpha_t\, r(i_{t+1})\, z_{t+1}                                \qquad (3.11)
+
+GPOMDP keeps :math:`\theta` fixed and averages, :math:`\Delta_T = \frac1T\sum_{t<T} r_{t+1} z_{t+1}`,
+an estimate of :math:`\nabla_\beta\eta` (:func:`course_lib.pg.exact.beta_gradient`), which
+tends to :math:`\nabla\eta` as :math:`\beta\to1` (3.9) at the price of variance.  OLPOMDP
+applies (3.11) at every step.  Neither needs the transition probabilities: they work on
+POMDPs.
+
+=====================  ===============  ========================================
+array                  shape            meaning
+=====================  ===============  ========================================
+``theta``              (R, K, A)        parameters, one set per independent run
+``z``                  (R, K, A)        eligibility trace (3.10)
+``r``                  (R,)             reward :math:`r_{t+1}` of each run
+estimate (returned)    (R, K, A)        :math:`\Delta_T` of each run
+=====================  ===============  ========================================
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ._common import (LearningResult, Simulator, check_finite, check_int, check_real, checkpoints, eval_eta,
+                      initial_theta)
+
+__all__ = ["gpomdp_estimate", "olpomdp"]
+
+
+def gpomdp_estimate(mdp, policy, theta, *, beta: float, T: int, n_runs: int = 1, rng=None, mu0="stationary"):
+    """``n_runs`` independent GPOMDP estimates :math:`\\Delta_T` at fixed ``theta``.
+
+    Parameters
+    ----------
+    theta : array_like, shape (K, A)
+    beta : float, 0 <= beta < 1
+    T : int
+        Length of each sample path.
+    mu0 : "stationary" or array_like (S,)
+        Start distribution; ``"stationary"`` starts each path from :math:`d_\\pi`, so that
+        :func:`course_lib.pg.exact.gpomdp_expectation` is the exact mean.
+
+    Returns
+    -------
+    ndarray, shape (n_runs, K, A)
+    """
+    beta = check_real("beta", beta, low=0.0, high=1.0, high_open=True)
+    T, n_runs = check_int("T", T), check_int("n_runs", n_runs)
+    theta = np.asarray(theta, dtype=float)
+    if theta.shape != policy.shape:
+        raise ValueError(f"theta must have shape {policy.shape}; got {theta.shape}")
+    if isinstance(mu0, str) and mu0 == "stationary":
+        mu0 = mdp.stationary_distribution(policy.state_matrix(theta))
+    sim = Simulator(mdp, policy, n_runs, rng, mu0)
+    thetas = np.broadcast_to(theta, (n_runs, *policy.shape))
+    z = np.zeros((n_runs, *policy.shape))
+    delta = np.zeros_like(z)
+    for _ in range(T):
+        obs, a = sim.act(thetas)
+        z = beta * z + policy.grad_log_prob(thetas, obs, a)      # (3.10)
+        r = sim.step(a)
+        delta += r[:, None, None] * z
+    return delta / T
+
+
+def olpomdp(mdp, policy, *, alpha: float, beta: float, n_steps: int, n_runs: int = 1, theta0=None,
+            n_evals: int = 50, rng=None, mu0=None) -> LearningResult:
+    """OLPOMDP, the on-line form of Baxter & Bartlett's algorithm (thesis Algorithm 1).
+
+    Parameters
+    ----------
+    alpha : float > 0
+        Constant step size :math:`\\alpha_t = \\alpha`.
+    beta : float, 0 <= beta < 1
+    n_steps, n_runs : int
+    theta0 : array_like, shape (K, A) or (n_runs, K, A), optional
+    n_evals : int
+        Number of checkpoints at which the exact :math:`\\eta(\\theta_t)` is recorded.
+
+    Raises
+    ------
+    FloatingPointError
+        If a run's parameters become NaN/inf (step size too large).
+    """
+    alpha = check_real("alpha", alpha, low=0.0, low_open=True)
+    beta = check_real("beta", beta, low=0.0, high=1.0, high_open=True)
+    n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
+    sim = Simulator(mdp, policy, n_runs, rng, mu0)
+    theta = initial_theta(policy, theta0, n_runs)
+    z = np.zeros_like(theta)
+    marks = checkpoints(n_steps, n_evals)
+    mark_set, etas = set(marks.tolist()), []
+    for t in range(n_steps + 1):
+        if t in mark_set:
+            check_finite(theta, t, "OLPOMDP")
+            etas.append(eval_eta(mdp, policy, theta))
+        if t == n_steps:
+            break
+        obs, a = sim.act(theta)
+        z = beta * z + policy.grad_log_prob(theta, obs, a)     # (3.10)
+        r = sim.step(a)
+        theta = theta + alpha * r[:, None, None] * z           # (3.11)
+    return LearningResult(marks, np.array(etas).T, theta, {"z": z})

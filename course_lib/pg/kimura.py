@@ -1,0 +1,104 @@
+r"""Kimura, Miyazaki & Kobayashi's extension of REINFORCE, eqs. (3.6)–(3.8).
+
+.. math::
+
+    e(t) = \nabla_\theta \ln \mu_{a_t}(\theta, y_t)                           \qquad (3.6)
+
+    D(t) = e(t) + \gamma D(t-1)                                               \qquad (3.7)
+
+    \theta(t+1) = \theta(t) + \alpha(1-\gamma)\,(r(t) - b)\,D(t)              \qquad (3.8)
+
+The trace makes REINFORCE's eligibility remember past actions.  At fixed
+:math:`\theta`, :math:`E[(r - b)D] = \nabla_\gamma\eta` for *any* constant baseline
+:math:`b` (because :math:`E[D] = 0` under the stationary distribution), so Kimura's
+expected step is :math:`\alpha(1-\gamma)` times GPOMDP's — biased for :math:`\gamma<1`,
+and the baseline changes only the variance.  The baseline here is either a constant or
+the adaptive :math:`\bar r` of eq. (3.4), updated after each step.
+
+=============  ===========  =========================================
+array          shape        meaning
+=============  ===========  =========================================
+``theta``      (R, K, A)    parameters of each run
+``D``          (R, K, A)    eligibility trace (3.7)
+``b``          (R,)         baseline of each run
+=============  ===========  =========================================
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ._common import (LearningResult, Simulator, check_finite, check_int, check_real, checkpoints, eval_eta,
+                      initial_theta)
+
+__all__ = ["kimura", "kimura_estimate"]
+
+
+def _baseline(baseline, baseline_rate):
+    if isinstance(baseline, str):
+        if baseline != "adaptive":
+            raise ValueError(f"baseline must be a number or 'adaptive'; got {baseline!r}")
+        return None, check_real("baseline_rate", baseline_rate, low=0.0, high=1.0, low_open=True, high_open=True)
+    return check_real("baseline", baseline), None
+
+
+def kimura_estimate(mdp, policy, theta, *, gamma: float, T: int, baseline: float = 0.0, n_runs: int = 1,
+                    rng=None, mu0="stationary"):
+    """``n_runs`` estimates :math:`\\frac1T\\sum_t (r(t) - b) D(t)` at fixed ``theta`` (the step (3.8) without :math:`\\alpha(1-\\gamma)`).
+
+    Returns
+    -------
+    ndarray, shape (n_runs, K, A)
+    """
+    gamma = check_real("gamma", gamma, low=0.0, high=1.0, high_open=True)
+    b = check_real("baseline", baseline)
+    T, n_runs = check_int("T", T), check_int("n_runs", n_runs)
+    theta = np.asarray(theta, dtype=float)
+    if isinstance(mu0, str) and mu0 == "stationary":
+        mu0 = mdp.stationary_distribution(policy.state_matrix(theta))
+    sim = Simulator(mdp, policy, n_runs, rng, mu0)
+    thetas = np.broadcast_to(theta, (n_runs, *policy.shape))
+    D = np.zeros((n_runs, *policy.shape))
+    total = np.zeros_like(D)
+    for _ in range(T):
+        obs, a = sim.act(thetas)
+        D = policy.grad_log_prob(thetas, obs, a) + gamma * D     # (3.6)-(3.7)
+        r = sim.step(a)
+        total += (r - b)[:, None, None] * D
+    return total / T
+
+
+def kimura(mdp, policy, *, alpha: float, gamma: float, n_steps: int, n_runs: int = 1, baseline="adaptive",
+           baseline_rate: float = 0.01, theta0=None, n_evals: int = 50, rng=None, mu0=None) -> LearningResult:
+    """Kimura's on-line learner (3.6)–(3.8), ``n_runs`` runs at once.
+
+    Parameters
+    ----------
+    alpha : float > 0
+    gamma : float, 0 <= gamma < 1
+        The trace's discount factor of (3.7).
+    baseline : float or "adaptive"
+        Constant :math:`b`, or :math:`\\bar r` of eq. (3.4) with rate ``baseline_rate``.
+    """
+    alpha = check_real("alpha", alpha, low=0.0, low_open=True)
+    gamma = check_real("gamma", gamma, low=0.0, high=1.0, high_open=True)
+    b_const, kappa = _baseline(baseline, baseline_rate)
+    n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
+    sim = Simulator(mdp, policy, n_runs, rng, mu0)
+    theta = initial_theta(policy, theta0, n_runs)
+    D = np.zeros_like(theta)
+    b = np.full(n_runs, 0.0 if b_const is None else b_const)
+    marks = checkpoints(n_steps, n_evals)
+    mark_set, etas = set(marks.tolist()), []
+    for t in range(n_steps + 1):
+        if t in mark_set:
+            check_finite(theta, t, "Kimura")
+            etas.append(eval_eta(mdp, policy, theta))
+        if t == n_steps:
+            break
+        obs, a = sim.act(theta)
+        D = policy.grad_log_prob(theta, obs, a) + gamma * D                  # (3.6)-(3.7)
+        r = sim.step(a)
+        theta = theta + alpha * (1 - gamma) * (r - b)[:, None, None] * D     # (3.8)
+        if kappa is not None:
+            b = kappa * r + (1 - kappa) * b                                  # (3.4)
+    return LearningResult(marks, np.array(etas).T, theta, {"baseline": b, "D": D})

@@ -1,0 +1,41 @@
+"""The problems of the exact-gradient laboratory: a delayed-reward chain, fully and partially observed.
+
+``chain_mdp`` has states 0..n-1.  Action 0 (*advance*) moves one state on with
+probability ``p`` (else stays); from the last state it returns to 0 paying ``big``.
+Action 1 (*rest*) returns to state 0 at once, paying ``small``.  Resting is the
+myopic choice; advancing is optimal (average reward ``big / (n/p)`` against ``small``).
+State 0 is visited under every policy, so it serves as the recurrent state :math:`i^*`
+of REINFORCE's episodes and Marbach's trace reset.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..mdp import FiniteMDP
+from ..policies import SoftmaxPolicy
+
+__all__ = ["chain_mdp", "lab_problems", "ADVANCE", "REST"]
+
+ADVANCE, REST = 0, 1
+
+
+def chain_mdp(n: int = 4, *, p: float = 0.9, big: float = 2.0, small: float = 0.1, gamma: float = 0.9) -> FiniteMDP:
+    """The delayed-reward chain (see the module docstring); ``R`` is the expected reward (S, A)."""
+    if n < 2:
+        raise ValueError(f"n must be >= 2 states; got {n}")
+    P, R = np.zeros((n, 2, n)), np.zeros((n, 2))
+    for s in range(n):
+        P[s, ADVANCE, (s + 1) % n] += p
+        P[s, ADVANCE, s] += 1 - p
+        P[s, REST, 0] += 1.0
+        R[s, REST] = small
+    R[n - 1, ADVANCE] = big * p
+    return FiniteMDP(P, R, gamma, state_names=[f"s{s}" for s in range(n)], action_names=["advance", "rest"])
+
+
+def lab_problems():
+    """``(mdp, tabular policy, aliased policy)``: the chain seen fully, and with states 1 and 2 aliased."""
+    mdp = chain_mdp()
+    full = SoftmaxPolicy(np.eye(4), 2)
+    aliased = SoftmaxPolicy(np.eye(3), 2, obs_of=np.array([0, 1, 1, 2]))
+    return mdp, full, aliased

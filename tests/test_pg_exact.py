@@ -1,0 +1,96 @@
+"""Exact average reward, its gradient and Baxter & Bartlett's approximation."""
+import numpy as np
+import pytest
+
+from course_lib.mdp import FiniteMDP
+from course_lib.pg import exact
+from course_lib.pg.lab import chain_mdp, lab_problems
+from course_lib.policies import SoftmaxPolicy
+from test_policies import fd_grad
+
+
+def two_state():
+    # action 0 stays, action 1 switches; reward 1 in state 1 whatever the action
+    P = [[[1, 0], [0, 1]], [[0, 1], [1, 0]]]
+    return FiniteMDP(P, [[0, 0], [1, 1]], 0.9), SoftmaxPolicy(np.eye(2), 2)
+
+
+def random_pomdp(seed=0):
+    rng = np.random.default_rng(seed)
+    P = rng.random((5, 3, 5)) ** 2
+    P /= P.sum(axis=2, keepdims=True)
+    mdp = FiniteMDP(P, rng.normal(size=(5, 3)), 0.8)
+    pol = SoftmaxPolicy(rng.normal(size=(3, 2)), 3, obs_of=np.array([0, 1, 1, 2, 0]))
+    return mdp, pol, rng.normal(size=pol.shape)
+
+
+def test_two_state_by_hand():
+    # eta = p0 / (p0 + p1) with p_s = pi(s, switch); at theta = 0, eta = 1/2 and
+    # d eta / d theta[0, switch] = p1/(p0+p1)^2 * p0(1-p0) = 1/8, and so on.
+    mdp, pol = two_state()
+    assert exact.average_reward(mdp, pol, pol.zeros()) == pytest.approx(0.5)
+    np.testing.assert_allclose(exact.average_reward_gradient(mdp, pol, pol.zeros()),
+                               [[-0.125, 0.125], [0.125, -0.125]], atol=1e-12)
+
+
+def test_average_reward_gradient_matches_finite_differences():
+    mdp, pol, theta = random_pomdp()
+    num = fd_grad(lambda th: exact.average_reward(mdp, pol, th), theta)
+    np.testing.assert_allclose(exact.average_reward_gradient(mdp, pol, theta), num, atol=1e-8)
+
+
+def test_differential_values_solve_the_average_reward_bellman_equation():
+    mdp, pol, theta = random_pomdp(1)
+    q, eta, d = exact.differential_q(mdp, pol, theta)
+    pi = pol.state_matrix(theta)
+    h = (pi * q).sum(axis=1)
+    np.testing.assert_allclose(q, mdp.R - eta + mdp.P @ h, atol=1e-12)
+    assert abs(d @ h) < 1e-12
+
+
+def test_beta_gradient_tends_to_gradient():
+    mdp, pol, theta = random_pomdp(2)
+    g = exact.average_reward_gradient(mdp, pol, theta)
+    errs = [np.abs(exact.beta_gradient(mdp, pol, theta, b) - g).max() for b in (0.9, 0.99, 0.999, 0.9999)]
+    assert all(e2 < e1 for e1, e2 in zip(errs, errs[1:]))
+    assert errs[-1] < 1e-4 * max(1.0, np.abs(g).max())
+    # the error is O(1 - beta): shrinking 1 - beta tenfold shrinks it about tenfold
+    assert 5 < errs[1] / errs[2] < 15
+
+
+def test_gpomdp_expectation_tends_to_beta_gradient():
+    mdp, pol, theta = random_pomdp(3)
+    target = exact.beta_gradient(mdp, pol, theta, 0.8)
+    gaps = [np.abs(exact.gpomdp_expectation(mdp, pol, theta, 0.8, T) - target).max() for T in (10, 100, 1000)]
+    assert gaps[0] > gaps[1] > gaps[2] and gaps[2] < 0.02 * gaps[0]  # O(1/T)
+    np.testing.assert_allclose(exact.gpomdp_expectation(mdp, pol, theta, 0.0, 1),
+                               exact.beta_gradient(mdp, pol, theta, 0.0), atol=1e-14)
+
+
+def test_discounted_objective_gradient_matches_finite_differences():
+    mdp, pol, theta = random_pomdp(4)
+    mu0 = np.full(5, 0.2)
+    num = fd_grad(lambda th: exact.discounted_objective(mdp, pol, th, mu0), theta)
+    np.testing.assert_allclose(exact.discounted_objective_gradient(mdp, pol, theta, mu0), num, atol=1e-8)
+
+
+def test_optimal_average_reward_on_the_chain():
+    mdp, full, aliased = lab_problems()
+    eta_star, theta_star = exact.optimal_average_reward(mdp, full)
+    # always advance: one cycle of 4 advances takes 4/0.9 steps on average and pays 2
+    assert eta_star == pytest.approx(2.0 / (4 / 0.9), rel=1e-4)
+    assert exact.average_reward(mdp, full, theta_star) == pytest.approx(eta_star)
+
+
+@pytest.mark.parametrize("call, exc, msg", [
+    (lambda m, p, t: exact.beta_gradient(m, p, t, 1.0), ValueError, r"beta must satisfy 0 <= beta < 1; got 1.0"),
+    (lambda m, p, t: exact.beta_gradient(m, p, t, -0.5), ValueError, "beta must satisfy"),
+    (lambda m, p, t: exact.gpomdp_expectation(m, p, t, 0.5, 0), ValueError, "T must be a positive integer"),
+    (lambda m, p, t: exact.average_reward("mdp", p, t), TypeError, "mdp must be a FiniteMDP"),
+    (lambda m, p, t: exact.average_reward(m, "pol", t), TypeError, "policy must be a SoftmaxPolicy"),
+    (lambda m, p, t: exact.average_reward(chain_mdp(3), p, t), ValueError, "policy is for S=5"),
+])
+def test_bad_input(call, exc, msg):
+    mdp, pol, theta = random_pomdp()
+    with pytest.raises(exc, match=msg):
+        call(mdp, pol, theta)

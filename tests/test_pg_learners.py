@@ -1,0 +1,121 @@
+"""The four pure policy-gradient methods: estimators against exact expectations, learners, inputs."""
+import numpy as np
+import pytest
+
+from course_lib.pg import exact
+from course_lib.pg.gpomdp import gpomdp_estimate, olpomdp
+from course_lib.pg.kimura import kimura, kimura_estimate
+from course_lib.pg.lab import lab_problems
+from course_lib.pg.marbach import marbach, marbach_estimate, reward_gradient, transition_likelihood_ratio
+from course_lib.pg.reinforce import reinforce, reinforce_estimate
+from test_policies import fd_grad
+
+MDP, FULL, ALIASED = lab_problems()
+THETA = np.array([[0.4, -0.2], [0.1, 0.3], [-0.5, 0.2], [0.3, 0.0]])
+THETA_ALIASED = THETA[:3]
+
+
+def within_4se(samples, target):
+    mean = samples.mean(axis=0)
+    se = samples.std(axis=0, ddof=1) / np.sqrt(samples.shape[0])
+    return np.all(np.abs(mean - target) <= 4 * se + 1e-12), np.abs(mean - target) / np.maximum(se, 1e-300)
+
+
+def test_gpomdp_is_unbiased_for_its_exact_finite_path_expectation():
+    for beta in (0.0, 0.8):
+        est = gpomdp_estimate(MDP, ALIASED, THETA_ALIASED, beta=beta, T=200, n_runs=600, rng=1)
+        ok, z = within_4se(est.reshape(600, -1), exact.gpomdp_expectation(MDP, ALIASED, THETA_ALIASED, beta, 200).ravel())
+        assert ok, z
+
+
+def test_kimura_expectation_does_not_depend_on_the_baseline():
+    target = exact.gpomdp_expectation(MDP, FULL, THETA, 0.7, 150).ravel()
+    for b in (0.0, 0.3):
+        est = kimura_estimate(MDP, FULL, THETA, gamma=0.7, T=150, baseline=b, n_runs=600, rng=2)
+        ok, z = within_4se(est.reshape(600, -1), target)
+        assert ok, z
+
+
+def test_reinforce_cycles_are_unbiased():
+    eta = exact.average_reward(MDP, FULL, THETA)
+    d0 = MDP.stationary_distribution(FULL.state_matrix(THETA))[0]
+    terms, lengths = reinforce_estimate(MDP, FULL, THETA, reset_state=0, baseline=eta, n_steps=3000, n_runs=100, rng=3)
+    ok, z = within_4se(terms.reshape(len(terms), -1), (exact.average_reward_gradient(MDP, FULL, THETA) / d0).ravel())
+    assert ok, z
+    assert abs(lengths.mean() - 1 / d0) < 4 * lengths.std(ddof=1) / np.sqrt(lengths.size)  # E[T] = 1/d(i*)
+
+
+def test_marbach_cycles_are_unbiased():
+    d0 = MDP.stationary_distribution(FULL.state_matrix(THETA))[0]
+    terms, _ = marbach_estimate(MDP, FULL, THETA, reset_state=0, n_steps=3000, n_runs=100, rng=4)
+    ok, z = within_4se(terms.reshape(len(terms), -1), (exact.average_reward_gradient(MDP, FULL, THETA) / d0).ravel())
+    assert ok, z
+
+
+def test_marbach_derivative_terms_match_finite_differences():
+    s, s_next = np.array([3, 1]), np.array([0, 2])
+    theta = np.stack([THETA, THETA])
+    g, dg = reward_gradient(MDP, FULL, theta, s)
+    for r in range(2):
+        num = fd_grad(lambda th: (FULL.state_matrix(th)[s[r]] * MDP.R[s[r]]).sum(), THETA)
+        np.testing.assert_allclose(dg[r], num, atol=1e-8)
+        p = lambda th: (FULL.state_matrix(th)[s[r]] * MDP.P[s[r], :, s_next[r]]).sum()  # noqa: E731
+        np.testing.assert_allclose(transition_likelihood_ratio(MDP, FULL, theta, s, s_next)[r],
+                                   fd_grad(p, THETA) / p(THETA), atol=1e-7)
+
+
+LEARNERS = [
+    (olpomdp, dict(alpha=0.02, beta=0.95)),
+    (kimura, dict(alpha=1.0, gamma=0.95)),
+    (reinforce, dict(alpha=0.2, reset_state=0)),
+    (marbach, dict(alpha=0.2, reset_state=0)),
+]
+
+
+@pytest.mark.parametrize("learner, kw", LEARNERS, ids=lambda x: getattr(x, "__name__", ""))
+def test_learners_improve_and_are_reproducible(learner, kw):
+    res = learner(MDP, FULL, n_steps=4000, n_runs=8, n_evals=5, rng=7, **kw)
+    assert res.eta.shape == (8, len(res.steps)) and res.theta.shape == (8, 4, 2)
+    eta0 = exact.average_reward(MDP, FULL, FULL.zeros())
+    np.testing.assert_allclose(res.eta[:, 0], eta0)
+    gain = res.eta[:, -1] - res.eta[:, 0]
+    assert gain.mean() > 4 * gain.std(ddof=1) / np.sqrt(gain.size)   # improves, beyond noise
+    again = learner(MDP, FULL, n_steps=4000, n_runs=8, n_evals=5, rng=7, **kw)
+    np.testing.assert_array_equal(res.theta, again.theta)
+
+
+def test_model_free_learners_run_on_the_pomdp():
+    for learner, kw in LEARNERS[:3]:
+        res = learner(MDP, ALIASED, n_steps=500, n_runs=3, n_evals=2, rng=0, **kw)
+        assert res.theta.shape == (3, 3, 2)
+
+
+def test_non_finite_parameters_are_reported():
+    # The softmax saturates, so these learners rarely overflow by themselves (even rewards of 1e307
+    # leave theta finite); the check guards against NaN/inf arriving from inputs or from changes.
+    theta0 = np.zeros((3, 4, 2))
+    theta0[1, 2, 0] = np.inf
+    for learner, kw in LEARNERS:
+        name = {"olpomdp": "OLPOMDP", "kimura": "Kimura", "reinforce": "REINFORCE", "marbach": "Marbach"}[learner.__name__]
+        with pytest.raises(FloatingPointError, match=rf"{name} diverged at step 0: parameters of runs \[1\]"):
+            learner(MDP, FULL, n_steps=10, n_runs=3, theta0=theta0, rng=0, **kw)
+
+
+@pytest.mark.parametrize("call, msg", [
+    (lambda: olpomdp(MDP, FULL, alpha=0.0, beta=0.5, n_steps=10), r"alpha must satisfy 0.0 < alpha; got 0.0"),
+    (lambda: olpomdp(MDP, FULL, alpha=0.1, beta=1.0, n_steps=10), r"beta must satisfy 0.0 <= beta < 1.0; got 1.0"),
+    (lambda: olpomdp(MDP, FULL, alpha=np.nan, beta=0.5, n_steps=10), "alpha must be a finite real number"),
+    (lambda: olpomdp(MDP, FULL, alpha=0.1, beta=0.5, n_steps=0), "n_steps must be an integer >= 1"),
+    (lambda: olpomdp(MDP, FULL, alpha=0.1, beta=0.5, n_steps=5, n_runs=2, theta0=np.zeros(3)), "theta0 must have shape"),
+    (lambda: kimura(MDP, FULL, alpha=0.1, gamma=-0.1, n_steps=10), r"gamma must satisfy 0.0 <= gamma < 1.0"),
+    (lambda: kimura(MDP, FULL, alpha=0.1, gamma=0.5, baseline="mean", n_steps=10), "baseline must be a number or 'adaptive'"),
+    (lambda: kimura(MDP, FULL, alpha=0.1, gamma=0.5, baseline_rate=1.0, n_steps=10), "baseline_rate must satisfy"),
+    (lambda: reinforce(MDP, FULL, alpha=0.1, reset_state=4, n_steps=10), r"reset_state must be a state index in \[0, 4\)"),
+    (lambda: reinforce(MDP, FULL, alpha=-1, reset_state=0, n_steps=10), "alpha must satisfy"),
+    (lambda: marbach(MDP, FULL, alpha=0.5, reset_state=0, lambda_rate=3.0, n_steps=10), "lambda_rate \\* alpha must be <= 1"),
+    (lambda: marbach(MDP, FULL, alpha=0.5, reset_state=-1, n_steps=10), "reset_state must be a state index"),
+    (lambda: gpomdp_estimate(MDP, FULL, np.zeros(3), beta=0.5, T=10), "theta must have shape"),
+])
+def test_bad_hyperparameters(call, msg):
+    with pytest.raises(ValueError, match=msg):
+        call()
