@@ -6,6 +6,10 @@ parts:
     chapters:
       - file: book/01_rl_problem
       - file: book/02_finite_mdps
+  - caption: "Part II: Policy-gradient methods"
+    chapters:
+      - file: book/03_policy_search
+      - file: book/04_exact_gradient_lab
   - caption: "Reference"
     chapters:
       - file: book/notation

@@ -119,3 +119,9 @@ def test_non_finite_parameters_are_reported():
 def test_bad_hyperparameters(call, msg):
     with pytest.raises(ValueError, match=msg):
         call()
+
+
+def test_kimura_without_baseline_is_olpomdp_with_a_rescaled_step():
+    a = olpomdp(MDP, FULL, alpha=0.01, beta=0.9, n_steps=500, n_runs=4, rng=1)
+    k = kimura(MDP, FULL, alpha=0.01 / (1 - 0.9), gamma=0.9, baseline=0.0, n_steps=500, n_runs=4, rng=1)
+    np.testing.assert_allclose(a.theta, k.theta, atol=1e-12)

@@ -107,7 +107,7 @@ def reinforce(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_ru
         adv += r - r_bar                                          # r(t) - r_bar(t), summed
         r_bar = kappa * r + (1 - kappa) * r_bar                   # (3.4)
         done = sim.s == i_star
-        if done.any():                                            # (3.5), episodic form
-            theta[done] += alpha * adv[done, None, None] * e_sum[done]
+        if done.any():
+            theta[done] += alpha * adv[done, None, None] * e_sum[done]   # (3.5), episodic form
             e_sum[done], adv[done] = 0.0, 0.0
     return LearningResult(marks, np.array(etas).T, theta, {"r_bar": r_bar})
