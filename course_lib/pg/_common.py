@@ -11,7 +11,7 @@ from ..policies import SoftmaxPolicy
 from ..rng import as_generator
 from . import exact
 
-__all__ = ["LearningResult", "check_real", "check_int", "Simulator"]
+__all__ = ["LearningResult", "Recorder", "Simulator", "check_real", "check_int", "check_state", "check_finite", "initial_theta"]
 
 
 def check_real(name: str, x, *, low=None, high=None, low_open=False, high_open=False) -> float:
@@ -96,8 +96,25 @@ def check_finite(theta, t: int, learner: str):
             "reduce the learning rate alpha")
 
 
-def checkpoints(n_steps: int, n_evals: int) -> np.ndarray:
-    return np.unique(np.linspace(0, n_steps, check_int("n_evals", n_evals, low=2)).astype(int))
+class Recorder:
+    r"""Records the exact :math:`\eta(\theta_t)` of every run at ``n_evals`` checkpoints, and stops on NaN/inf.
+
+    Call ``record(t, theta)`` at the top of every step ``t = 0..n_steps-1`` and once more
+    after the loop with ``t = n_steps``; ``result`` builds the :class:`LearningResult`.
+    """
+
+    def __init__(self, mdp, policy, n_steps: int, n_evals: int, learner: str):
+        self.mdp, self.policy, self.learner = mdp, policy, learner
+        self.steps = np.unique(np.linspace(0, n_steps, check_int("n_evals", n_evals, low=2)).astype(int))
+        self._due, self._eta = set(self.steps.tolist()), []
+
+    def record(self, t: int, theta) -> None:
+        if t in self._due:
+            check_finite(theta, t, self.learner)
+            self._eta.append(eval_eta(self.mdp, self.policy, theta))
+
+    def result(self, theta, **extra) -> LearningResult:
+        return LearningResult(self.steps, np.array(self._eta).T, theta, extra)
 
 
 def eval_eta(mdp, policy, theta) -> np.ndarray:

@@ -27,8 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import (LearningResult, Simulator, check_finite, check_int, check_real, checkpoints, eval_eta,
-                      initial_theta)
+from ._common import Recorder, Simulator, check_int, check_real, initial_theta
 
 __all__ = ["gpomdp_estimate", "olpomdp"]
 
@@ -94,16 +93,12 @@ def olpomdp(mdp, policy, *, alpha: float, beta: float, n_steps: int, n_runs: int
     sim = Simulator(mdp, policy, n_runs, rng, mu0)
     theta = initial_theta(policy, theta0, n_runs)
     z = np.zeros_like(theta)
-    marks = checkpoints(n_steps, n_evals)
-    mark_set, etas = set(marks.tolist()), []
-    for t in range(n_steps + 1):
-        if t in mark_set:
-            check_finite(theta, t, "OLPOMDP")
-            etas.append(eval_eta(mdp, policy, theta))
-        if t == n_steps:
-            break
+    rec = Recorder(mdp, policy, n_steps, n_evals, "OLPOMDP")
+    for t in range(n_steps):
+        rec.record(t, theta)
         obs, a = sim.act(theta)
         z = beta * z + policy.grad_log_prob(theta, obs, a)     # (3.10)
         r = sim.step(a)
         theta = theta + alpha * r[:, None, None] * z           # (3.11)
-    return LearningResult(marks, np.array(etas).T, theta, {"z": z})
+    rec.record(n_steps, theta)
+    return rec.result(theta, z=z)

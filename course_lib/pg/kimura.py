@@ -27,8 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import (LearningResult, Simulator, check_finite, check_int, check_real, checkpoints, eval_eta,
-                      initial_theta)
+from ._common import Recorder, Simulator, check_int, check_real, initial_theta
 
 __all__ = ["kimura", "kimura_estimate"]
 
@@ -87,18 +86,14 @@ def kimura(mdp, policy, *, alpha: float, gamma: float, n_steps: int, n_runs: int
     theta = initial_theta(policy, theta0, n_runs)
     D = np.zeros_like(theta)
     b = np.full(n_runs, 0.0 if b_const is None else b_const)
-    marks = checkpoints(n_steps, n_evals)
-    mark_set, etas = set(marks.tolist()), []
-    for t in range(n_steps + 1):
-        if t in mark_set:
-            check_finite(theta, t, "Kimura")
-            etas.append(eval_eta(mdp, policy, theta))
-        if t == n_steps:
-            break
+    rec = Recorder(mdp, policy, n_steps, n_evals, "Kimura")
+    for t in range(n_steps):
+        rec.record(t, theta)
         obs, a = sim.act(theta)
         D = policy.grad_log_prob(theta, obs, a) + gamma * D                  # (3.6)-(3.7)
         r = sim.step(a)
         theta = theta + alpha * (1 - gamma) * (r - b)[:, None, None] * D     # (3.8)
         if kappa is not None:
             b = kappa * r + (1 - kappa) * b                                  # (3.4)
-    return LearningResult(marks, np.array(etas).T, theta, {"baseline": b, "D": D})
+    rec.record(n_steps, theta)
+    return rec.result(theta, baseline=b, D=D)

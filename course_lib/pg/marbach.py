@@ -36,7 +36,7 @@ import numpy as np
 from ..mdp import _inverse_cdf
 from ..rng import as_generator
 from . import exact
-from ._common import LearningResult, check_finite, check_int, check_real, check_state, checkpoints, eval_eta, initial_theta
+from ._common import Recorder, check_int, check_real, check_state, initial_theta
 
 __all__ = ["marbach", "marbach_estimate", "reward_gradient", "transition_likelihood_ratio"]
 
@@ -126,14 +126,9 @@ def marbach(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_runs
     theta = initial_theta(policy, theta0, n_runs)
     s = np.full(n_runs, i_star)
     z, lam = np.zeros_like(theta), np.zeros(n_runs)
-    marks = checkpoints(n_steps, n_evals)
-    mark_set, etas = set(marks.tolist()), []
-    for t in range(n_steps + 1):
-        if t in mark_set:
-            check_finite(theta, t, "Marbach")
-            etas.append(eval_eta(mdp, policy, theta))
-        if t == n_steps:
-            break
+    rec = Recorder(mdp, policy, n_steps, n_evals, "Marbach")
+    for t in range(n_steps):
+        rec.record(t, theta)
         g, dg = reward_gradient(mdp, policy, theta, s)
         theta = theta + alpha * (dg + (g - lam)[:, None, None] * z)            # (3.12)
         lam = lam + rate * alpha * (g - lam)                                   # (3.13)
@@ -141,4 +136,5 @@ def marbach(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_runs
         L = transition_likelihood_ratio(mdp, policy, theta, s, s_next)       # (3.15)
         z = np.where((s_next == i_star)[:, None, None], 0.0, z + L)            # (3.14)
         s = s_next
-    return LearningResult(marks, np.array(etas).T, theta, {"lambda": lam})
+    rec.record(n_steps, theta)
+    return rec.result(theta, **{"lambda": lam})

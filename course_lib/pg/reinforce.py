@@ -33,8 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import (LearningResult, Simulator, check_finite, check_int, check_state, check_real, checkpoints, eval_eta,
-                      initial_theta)
+from ._common import Recorder, Simulator, check_int, check_real, check_state, initial_theta
 
 __all__ = ["reinforce", "reinforce_estimate"]
 
@@ -93,14 +92,9 @@ def reinforce(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_ru
     theta = initial_theta(policy, theta0, n_runs)
     e_sum = np.zeros_like(theta)
     adv, r_bar = np.zeros(n_runs), np.zeros(n_runs)
-    marks = checkpoints(n_steps, n_evals)
-    mark_set, etas = set(marks.tolist()), []
-    for t in range(n_steps + 1):
-        if t in mark_set:
-            check_finite(theta, t, "REINFORCE")
-            etas.append(eval_eta(mdp, policy, theta))
-        if t == n_steps:
-            break
+    rec = Recorder(mdp, policy, n_steps, n_evals, "REINFORCE")
+    for t in range(n_steps):
+        rec.record(t, theta)
         obs, a = sim.act(theta)
         e_sum += policy.grad_log_prob(theta, obs, a)             # e(t), summed over the episode
         r = sim.step(a)
@@ -110,4 +104,5 @@ def reinforce(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_ru
         if done.any():
             theta[done] += alpha * adv[done, None, None] * e_sum[done]   # (3.5), episodic form
             e_sum[done], adv[done] = 0.0, 0.0
-    return LearningResult(marks, np.array(etas).T, theta, {"r_bar": r_bar})
+    rec.record(n_steps, theta)
+    return rec.result(theta, r_bar=r_bar)
