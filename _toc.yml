@@ -10,6 +10,9 @@ parts:
     chapters:
       - file: book/03_policy_search
       - file: book/04_exact_gradient_lab
+  - caption: "Part IV: Ideas from the talk"
+    chapters:
+      - file: book/11_ou_policy_evolution
   - caption: "Reference"
     chapters:
       - file: book/notation

@@ -1,0 +1,174 @@
+r"""The Ornstein–Uhlenbeck view of policy evolution (the talk's eqs. (4)–(11)).
+
+A Gaussian policy whose mean moves the state a fraction :math:`\epsilon` of the way to
+the goal each unit of time gives (talk eq. 5)
+
+.. math::  ds_t = \epsilon (g - s_t)\,dt + \sigma\, dW_t ,
+
+an OU process.  Its first hitting time :math:`\tau = \inf\{t > 0: s_t = g\}` (from
+:math:`s_0 > g`) measures how fast the policy reaches the goal.  With the normalisation
+of eq. (8), :math:`\tilde t = \epsilon t`, :math:`\tilde s = \sqrt{2\epsilon}\,(s-g)/\sigma`,
+the process becomes
+
+.. math::  d\tilde s = -\tilde s\, d\tilde t + \sqrt 2\, d\tilde W_{\tilde t}
+
+(the talk's eq. 9 prints the noise coefficient as 2; it is :math:`\sqrt2`), whose hitting
+time of 0 from :math:`x = \tilde s_0 > 0` has density and mean
+
+.. math::
+
+    p(\tilde t) = \sqrt{\frac{2}{\pi}}\, \frac{x\, e^{-\tilde t}}{(1 - e^{-2\tilde t})^{3/2}}
+                  \exp\Big(-\frac{x^2 e^{-2\tilde t}}{2(1 - e^{-2\tilde t})}\Big)
+
+    E[\tilde\tau] = \sqrt{\frac{\pi}{2}} \int_{-x}^{0} \Big(1 + \operatorname{erf}\frac{u}{\sqrt2}\Big)
+                    e^{u^2/2}\, du = \sqrt{\frac{\pi}{2}} \int_0^x \operatorname{erfcx}\frac{y}{\sqrt2}\, dy
+
+(the talk's eq. 10 prints the exponent without its minus sign; eq. 11 is right, and the
+``erfcx`` form evaluates it without overflow).  The book's OU chapter derives and
+checks each of these.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy import integrate, special
+
+from .rng import as_generator
+
+__all__ = ["simulate_ou", "first_hitting_times", "hitting_times_monitored", "normalise", "fht_density", "fht_cdf", "mean_fht",
+           "mean_fht_original", "fht_density_original"]
+
+
+def _positive(name, x):
+    x = np.asarray(x, dtype=float)
+    if not np.all(np.isfinite(x)) or np.any(x <= 0):
+        raise ValueError(f"{name} must be positive and finite; got {x if x.ndim == 0 else x[(~np.isfinite(x)) | (x <= 0)][:3]}")
+    return x
+
+
+def simulate_ou(s0, g, eps, sigma, *, dt: float, n_steps: int, n_paths: int = 1, rng=None) -> np.ndarray:
+    """Euler–Maruyama paths of eq. (5), all paths in one array computation.
+
+    :math:`s_{k+1} = s_k + \\epsilon(g - s_k)\\,\\Delta t + \\sigma\\sqrt{\\Delta t}\\,\\xi_k`, :math:`\\xi_k \\sim N(0,1)`.
+
+    Returns
+    -------
+    ndarray, shape (n_paths, n_steps + 1)
+        Column 0 is ``s0``.
+    """
+    if eps < 0:
+        raise ValueError(f"eps (goal awareness) must be >= 0; got {eps}")
+    _positive("sigma", sigma)
+    _positive("dt", dt)
+    if isinstance(n_steps, bool) or int(n_steps) != n_steps or n_steps < 1:
+        raise ValueError(f"n_steps must be a positive integer; got {n_steps!r}")
+    if isinstance(n_paths, bool) or int(n_paths) != n_paths or n_paths < 1:
+        raise ValueError(f"n_paths must be a positive integer; got {n_paths!r}")
+    noise = as_generator(rng).standard_normal((int(n_paths), int(n_steps)))
+    s = np.empty((int(n_paths), int(n_steps) + 1))
+    s[:, 0] = s0
+    a, b = 1.0 - eps * dt, sigma * np.sqrt(dt)
+    for k in range(int(n_steps)):
+        s[:, k + 1] = a * s[:, k] + eps * g * dt + b * noise[:, k]
+    return s
+
+
+def first_hitting_times(paths, g, dt: float) -> np.ndarray:
+    """First time each path is at or below ``g`` (monitored at the grid times), ``inf`` if never; shape (n_paths,).
+
+    Monitoring only at multiples of ``dt`` misses crossings between grid points, so this
+    overestimates :math:`\\tau`; the bias shrinks like :math:`\\sqrt{\\Delta t}`.
+    """
+    paths = np.asarray(paths, dtype=float)
+    below = paths[:, 1:] <= g
+    hit = below.any(axis=1)
+    first = np.argmax(below, axis=1) + 1
+    return np.where(hit, first * dt, np.inf)
+
+
+def hitting_times_monitored(s0, g, eps, sigma, *, dt: float, n_steps: int, n_paths: int, strides=(1,), rng=None):
+    """First hitting times of one set of Euler–Maruyama paths, monitored every ``stride`` steps.
+
+    The paths are simulated once at step ``dt`` and never stored; for each stride ``m`` the
+    hit is looked for only at times ``m*dt, 2m*dt, ...``.  Comparing strides on the *same*
+    paths isolates the discrete-monitoring bias from Monte Carlo noise.
+
+    Returns
+    -------
+    dict
+        ``{m: ndarray (n_paths,)}`` of hitting times (``inf`` where no hit by ``n_steps*dt``).
+    """
+    if eps < 0:
+        raise ValueError(f"eps (goal awareness) must be >= 0; got {eps}")
+    _positive("sigma", sigma)
+    _positive("dt", dt)
+    strides = tuple(int(m) for m in strides)
+    if not strides or min(strides) < 1:
+        raise ValueError(f"strides must be positive integers; got {strides}")
+    g_rng = as_generator(rng)
+    s = np.full(int(n_paths), float(s0))
+    tau = {m: np.full(int(n_paths), np.inf) for m in strides}
+    a, c, b = 1.0 - eps * dt, eps * g * dt, sigma * np.sqrt(dt)
+    for k in range(1, int(n_steps) + 1):
+        s = a * s + c + b * g_rng.standard_normal(s.size)
+        for m in strides:
+            if k % m == 0:
+                new = (s <= g) & np.isinf(tau[m])
+                tau[m][new] = k * dt
+    return tau
+
+
+def normalise(s0, g, eps, sigma):
+    """Eq. (8): the normalised start :math:`\\tilde s_0 = \\sqrt{2\\epsilon}(s_0 - g)/\\sigma` and time scale :math:`1/\\epsilon`."""
+    eps = _positive("eps", eps)
+    sigma = _positive("sigma", sigma)
+    return np.sqrt(2 * eps) * (np.asarray(s0, float) - g) / sigma, 1.0 / eps
+
+
+def _check_x(x):
+    x = np.asarray(x, dtype=float)
+    if np.any(~np.isfinite(x)) or np.any(x <= 0):
+        raise ValueError("the normalised start s0 must be positive and finite (the process starts above the goal)")
+    return x
+
+
+def fht_density(t, s0):
+    """Density of the normalised first hitting time (eq. 10, with the minus sign), vectorised.
+
+    Evaluated in log space with ``expm1`` so it neither overflows nor loses precision for
+    small or large ``t`` and ``s0``; ``t <= 0`` gives 0.
+    """
+    x = _check_x(s0)
+    t = np.asarray(t, dtype=float)
+    tt = np.where(t > 0, t, 1.0)
+    one_minus = -np.expm1(-2 * tt)                        # 1 - e^{-2t}
+    ratio = np.exp(-2 * tt) / one_minus                   # e^{-2t}/(1 - e^{-2t}), no overflow for large t
+    log_p = 0.5 * np.log(2 / np.pi) + np.log(x) - tt - 1.5 * np.log(one_minus) - x ** 2 * ratio / 2
+    return np.where(t > 0, np.exp(log_p), 0.0)
+
+
+def fht_cdf(t, s0):
+    """:math:`\\Pr\\{\\tilde\\tau \\le t\\} = \\operatorname{erfc}\\big(x / \\sqrt{2(e^{2t}-1)}\\big)` (time-changed Brownian motion)."""
+    x = _check_x(s0)
+    t = np.asarray(t, dtype=float)
+    tt = np.where(t > 0, t, 1.0)
+    # e^{2t} - 1 = e^{2t}(1 - e^{-2t}); erfc(x e^{-t} / sqrt(2(1 - e^{-2t}))) avoids overflow for large t
+    return np.where(t > 0, special.erfc(x * np.exp(-tt) / np.sqrt(2 * -np.expm1(-2 * tt))), 0.0)
+
+
+def mean_fht(s0):
+    """Eq. (11), :math:`E[\\tilde\\tau] = \\sqrt{\\pi/2}\\int_0^{x}\\operatorname{erfcx}(y/\\sqrt2)\\,dy`, vectorised over ``s0``."""
+    x = _check_x(s0)
+    f = np.vectorize(lambda b: integrate.quad(lambda y: special.erfcx(y / np.sqrt(2)), 0.0, b, limit=200)[0])
+    return np.sqrt(np.pi / 2) * f(x)
+
+
+def mean_fht_original(s0, g, eps, sigma):
+    """Mean hitting time of the goal in the original units of eq. (5): :math:`E[\\tau] = E[\\tilde\\tau]/\\epsilon`."""
+    x, scale = normalise(s0, g, eps, sigma)
+    return mean_fht(x) * scale
+
+
+def fht_density_original(t, s0, g, eps, sigma):
+    """Density of :math:`\\tau` in original units: :math:`\\epsilon\\, p(\\epsilon t)`."""
+    x, scale = normalise(s0, g, eps, sigma)
+    return fht_density(np.asarray(t, float) / scale, x) / scale

@@ -1,0 +1,100 @@
+"""course_lib.ou: the OU first-hitting-time formulas, their stability, and the simulator."""
+import warnings
+
+import numpy as np
+import pytest
+from scipy import integrate, special
+
+from course_lib import ou
+
+GRID_T = np.logspace(-6, 3, 200)
+GRID_X = [1e-4, 1e-2, 0.3, 1.0, 3.0, 10.0, 100.0]
+
+
+@pytest.mark.parametrize("x", GRID_X)
+def test_density_integrates_to_one_and_has_mean_11(x):
+    # integrate in u = log t: the mass sits near t ~ x^2 for small x and near log x for large x
+    total = integrate.quad(lambda u: ou.fht_density(np.exp(u), x) * np.exp(u), -60, 12, limit=500)[0]
+    mean = integrate.quad(lambda u: ou.fht_density(np.exp(u), x) * np.exp(2 * u), -60, 12, limit=500)[0]
+    assert total == pytest.approx(1.0, abs=1e-6)
+    assert mean == pytest.approx(float(ou.mean_fht(x)), rel=1e-6)
+
+
+def test_no_overflow_warnings_over_a_wide_grid():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for x in GRID_X:
+            p = ou.fht_density(GRID_T, x)
+            c = ou.fht_cdf(GRID_T, x)
+            assert np.all(np.isfinite(p)) and np.all(p >= 0)
+            assert np.all(np.diff(c) >= -1e-15) and c[-1] == pytest.approx(1.0)
+        assert np.isfinite(ou.mean_fht(1e4))
+
+
+def test_cdf_is_the_integral_of_the_density():
+    for x in (0.5, 2.0):
+        for t in (0.1, 1.0, 3.0):
+            assert ou.fht_cdf(t, x) == pytest.approx(integrate.quad(lambda u: ou.fht_density(u, x), 0, t)[0], abs=1e-9)
+
+
+def test_mean_matches_the_talks_printed_integral():
+    for x in (0.2, 1.0, 2.5):
+        printed = np.sqrt(np.pi / 2) * integrate.quad(lambda u: (1 + special.erf(u / np.sqrt(2))) * np.exp(u ** 2 / 2), -x, 0)[0]
+        assert float(ou.mean_fht(x)) == pytest.approx(printed, rel=1e-10)
+
+
+def test_known_values():
+    # small start: E[tau] ~ sqrt(pi/2) x;  Brownian limit of the density: x / sqrt(2 pi t^3) exp(-x^2 / 2t) scaled by 2
+    assert float(ou.mean_fht(1e-6)) == pytest.approx(np.sqrt(np.pi / 2) * 1e-6, rel=1e-5)
+    x, t = 0.05, 1e-3
+    bm = x / np.sqrt(2 * np.pi * (2 * t) ** 3) * np.exp(-x ** 2 / (2 * 2 * t)) * 2  # BM with variance 2t
+    assert float(ou.fht_density(t, x)) == pytest.approx(bm, rel=5e-3)
+
+
+def test_original_units_scale():
+    eps, sigma, s0, g = 0.5, 0.8, 3.0, 1.0
+    x, scale = ou.normalise(s0, g, eps, sigma)
+    assert x == pytest.approx(np.sqrt(2 * eps) * (s0 - g) / sigma) and scale == 2.0
+    assert float(ou.mean_fht_original(s0, g, eps, sigma)) == pytest.approx(float(ou.mean_fht(x)) / eps)
+    total = integrate.quad(lambda t: ou.fht_density_original(t, s0, g, eps, sigma), 0, np.inf, limit=500)[0]
+    assert total == pytest.approx(1.0, abs=1e-6)
+
+
+def test_simulator_mean_and_variance():
+    eps, sigma, s0, g, dt, n = 1.0, 0.5, 2.0, 0.0, 1e-2, 100
+    paths = ou.simulate_ou(s0, g, eps, sigma, dt=dt, n_steps=n, n_paths=20000, rng=1)
+    t = n * dt
+    mean = g + (s0 - g) * np.exp(-eps * t)
+    var = sigma ** 2 / (2 * eps) * (1 - np.exp(-2 * eps * t))
+    se = paths[:, -1].std(ddof=1) / np.sqrt(paths.shape[0])
+    assert abs(paths[:, -1].mean() - mean) < 4 * se + 1e-2 * dt          # EM bias O(dt)
+    assert paths[:, -1].var(ddof=1) == pytest.approx(var, rel=0.05)
+    np.testing.assert_array_equal(paths, ou.simulate_ou(s0, g, eps, sigma, dt=dt, n_steps=n, n_paths=20000, rng=1))
+
+
+def test_monitoring_bias_is_positive_and_shrinks():
+    tau = ou.hitting_times_monitored(1.0, 0.0, 1.0, np.sqrt(2), dt=2e-3, n_steps=6000, n_paths=4000,
+                                     strides=(1, 8, 64), rng=2)
+    means = [tau[m][np.isfinite(tau[m])].mean() for m in (1, 8, 64)]
+    assert means[0] < means[1] < means[2]
+    assert np.all(tau[8] >= tau[1]) and np.all(tau[64] >= tau[8])     # coarser monitoring never hits earlier
+
+
+@pytest.mark.parametrize("call, msg", [
+    (lambda: ou.fht_density(1.0, -1.0), "normalised start s0 must be positive"),
+    (lambda: ou.mean_fht(0.0), "normalised start s0 must be positive"),
+    (lambda: ou.normalise(1.0, 0.0, 0.0, 1.0), "eps must be positive"),
+    (lambda: ou.normalise(1.0, 0.0, 1.0, -2.0), "sigma must be positive"),
+    (lambda: ou.simulate_ou(1.0, 0.0, -1.0, 1.0, dt=0.1, n_steps=5), "eps \\(goal awareness\\) must be >= 0"),
+    (lambda: ou.simulate_ou(1.0, 0.0, 1.0, 1.0, dt=0.0, n_steps=5), "dt must be positive"),
+    (lambda: ou.simulate_ou(1.0, 0.0, 1.0, 1.0, dt=0.1, n_steps=0), "n_steps must be a positive integer"),
+    (lambda: ou.hitting_times_monitored(1.0, 0.0, 1.0, 1.0, dt=0.1, n_steps=5, n_paths=2, strides=(0,)), "strides must be positive"),
+])
+def test_bad_input(call, msg):
+    with pytest.raises(ValueError, match=msg):
+        call()
+
+
+def test_first_hitting_times_on_a_hand_made_path():
+    paths = np.array([[3.0, 2.0, 0.5, -1.0], [3.0, 2.5, 2.0, 1.5]])
+    np.testing.assert_array_equal(ou.first_hitting_times(paths, 1.0, 0.1), [0.2, np.inf])
