@@ -1,0 +1,1 @@
+"""Hindsight methods from the talk: PCHID (and, later, PEHID)."""

@@ -1,0 +1,61 @@
+r"""Goal-conditioned tabular Q-learning, with and without hindsight relabelling (HER).
+
+The baseline the talk compares PCHID with on GridWorld.  Tasks are pairs
+:math:`(s_0, g)`; the reward is -1 per step and the episode ends on reaching :math:`g`.
+Q-learning updates :math:`Q(s, g, a) \leftarrow Q + \alpha(r + \gamma\max_{a'}Q(s', g, a') - Q)`
+on the episode's transitions with its own goal; HER {cite}`andrychowicz2017` (the
+"future" strategy) replays each transition also with ``n_relabel`` goals that the
+episode achieved later, for which the reward is informative even when the real goal
+was never reached.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..envs.gridworld import GridWorld
+from ..rng import as_generator
+
+__all__ = ["goal_q_learning"]
+
+
+def goal_q_learning(env: GridWorld, n_episodes: int, *, her: bool, length: int = 30, epsilon: float = 0.2,
+                    alpha: float = 0.5, gamma: float = 0.95, n_relabel: int = 4, rng=None, callback=None,
+                    callback_every: int = 50):
+    """Train a goal-conditioned Q table, shape (S, S, 4); ``callback(episode, Q)`` every ``callback_every`` episodes."""
+    if env.slip != 0:
+        raise ValueError("goal_q_learning here assumes deterministic moves (slip = 0)")
+    for name, v, lo, hi in (("epsilon", epsilon, 0, 1), ("alpha", alpha, 0, 1), ("gamma", gamma, 0, 1)):
+        if not lo <= v <= hi or (name != "epsilon" and v == 0):
+            raise ValueError(f"{name} must lie in ({lo}, {hi}]" if name != "epsilon" else f"epsilon must lie in [0, 1]; got {v}")
+    g_rng = as_generator(rng)
+    S = env.n_cells
+    Q = np.zeros((S, S, 4))
+    for ep in range(1, n_episodes + 1):
+        s = int(g_rng.integers(S))
+        goal = int(g_rng.choice([c for c in range(S) if c != s]))
+        traj_s, traj_a = [s], []
+        for _ in range(length):
+            a = int(g_rng.integers(4)) if g_rng.random() < epsilon else int(Q[s, goal].argmax())
+            s = int(env.next_cell[s, a])
+            traj_a.append(a)
+            traj_s.append(s)
+            if s == goal:
+                break
+        st, at = np.array(traj_s[:-1]), np.array(traj_a)
+        nx = np.array(traj_s[1:])
+        goals = [np.full(len(at), goal)]
+        if her:
+            T = len(at)
+            for _ in range(n_relabel):
+                future = g_rng.integers(np.arange(T), T) + 1          # an index strictly after t
+                goals.append(np.array(traj_s)[future])
+        for gl in goals:
+            for t in range(len(at)):                                  # in time order, as an agent would
+                done = nx[t] == gl[t]
+                target = 0.0 if done else -1.0 + gamma * Q[nx[t], gl[t]].max()
+                if done:
+                    target = -1.0 + 0.0
+                Q[st[t], gl[t], at[t]] += alpha * (target - Q[st[t], gl[t], at[t]])
+        if callback is not None and ep % callback_every == 0:
+            callback(ep, Q)
+    return Q

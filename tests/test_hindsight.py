@@ -1,0 +1,121 @@
+"""PCHID on grid worlds: BFS ground truth, TEST, hindsight data, the two HID models; goal Q-learning +- HER."""
+import numpy as np
+import pytest
+
+from course_lib.envs import BARRIER_MAP, GridWorld
+from course_lib.hindsight.her import goal_q_learning
+from course_lib.hindsight.pchid import (DisplacementHID, TabularHID, hindsight_pairs, k_step_test, random_walks,
+                                        rollout, shortest_path_lengths, success_rate, train_pchid)
+
+CORRIDOR = """
+#######
+#.....#
+#######
+"""
+ENV = GridWorld(BARRIER_MAP)
+DIST = shortest_path_lengths(ENV)
+
+
+def test_bfs_by_hand():
+    env = GridWorld(CORRIDOR, goal_conditioned=True, goal_anywhere=True)
+    d = shortest_path_lengths(env)
+    np.testing.assert_array_equal(d, np.abs(np.arange(5)[:, None] - np.arange(5)[None, :]))
+    # the barrier: from the start (4, 4) to the cell above the wall (1, 4) is a 9-step detour, not 3
+    assert DIST[ENV.index[(4, 4)], ENV.index[(1, 4)]] == 9
+
+
+def test_hindsight_pairs_shapes_and_content():
+    states = np.array([[0, 1, 2, 3]])
+    actions = np.array([[1, 1, 1]])
+    s, g, a = hindsight_pairs(states, actions, 2)
+    np.testing.assert_array_equal(s, [0, 1]) and np.testing.assert_array_equal(g, [2, 3])
+    assert a.tolist() == [1, 1]
+
+
+def oracle(s, g):
+    """The optimal policy from BFS: a move that lowers the distance to g."""
+    return np.argmin(DIST[ENV.next_cell[s], np.asarray(g)[:, None]], axis=1)
+
+
+def test_test_is_exact_with_optimal_subpolicies():
+    S = ENV.n_cells
+    s, g = (x.ravel() for x in np.meshgrid(np.arange(S), np.arange(S), indexing="ij"))
+    for k in range(1, 8):
+        np.testing.assert_array_equal(k_step_test(ENV, oracle, s, g, k), DIST[s, g] >= k)
+
+
+def test_learned_test_errs_one_sidedly_and_less_with_more_data():
+    # TEST can only wrongly *accept* (a shorter pair the learned policy cannot yet solve), never reject
+    errors = []
+    for n in (30, 1000):
+        states, actions = random_walks(ENV, n, 20, rng=0)
+        hid, acc = train_pchid(ENV, states, actions, 4)
+        wrong = 0
+        for k in range(1, 5):
+            s, g, a = hindsight_pairs(states, actions, k)
+            test = k_step_test(ENV, hid.policy, s, g, k)
+            assert np.all(test[DIST[s, g] >= k])              # every truly k-step pair is accepted
+            assert np.all(DIST[acc[k][0], acc[k][1]] <= k)    # hindsight pairs are at most k steps apart
+            wrong += np.sum(DIST[acc[k][0], acc[k][1]] < k)
+        errors.append(wrong / sum(len(acc[k][0]) for k in acc))
+    assert errors[1] < errors[0]
+
+
+def test_tabular_subpolicies_solve_their_own_data():
+    # with dense data, pi_k solves each k-step pair it accepted within k steps (Corollary 2.5 on its domain)
+    states, actions = random_walks(ENV, 2000, 20, rng=1)
+    hid, acc = train_pchid(ENV, states, actions, 3)
+    for k, (s, g, a) in acc.items():
+        exact = DIST[s, g] == k
+        assert exact.mean() > 0.99
+        np.testing.assert_array_equal(rollout(ENV, hid.policy, s[exact], g[exact], 10), k)
+
+
+def test_displacement_model_extrapolates_in_the_open():
+    open_env = GridWorld("#######\n#.....#\n#.....#\n#.....#\n#######", goal_conditioned=True, goal_anywhere=True)
+    states, actions = random_walks(open_env, 100, 20, rng=2)
+    hid, _ = train_pchid(open_env, states, actions, 1, model="displacement")
+    S = open_env.n_cells
+    s, g = np.meshgrid(np.arange(S), np.arange(S), indexing="ij")
+    mask = s != g
+    assert success_rate(open_env, hid.policy, (s[mask], g[mask])) > 0.95
+    tab, _ = train_pchid(open_env, states, actions, 1)
+    assert success_rate(open_env, tab.policy, (s[mask], g[mask])) < 0.5      # a table cannot extrapolate
+
+
+def test_unknown_pairs_fail_rather_than_move():
+    hid = TabularHID(ENV.n_cells, 1)
+    assert hid.policy(np.array([0]), np.array([5])).tolist() == [-1]
+    assert np.isinf(rollout(ENV, hid.policy, [0], [5], 20)[0])
+
+
+def test_seeded_and_batched_random_walks():
+    a = random_walks(ENV, 5, 10, rng=3)
+    b = random_walks(ENV, 5, 10, rng=3)
+    np.testing.assert_array_equal(a[0], b[0])
+    assert np.all(ENV.next_cell[a[0][:, :-1], a[1]] == a[0][:, 1:])
+
+
+def test_her_beats_plain_q_learning_on_the_barrier_map():
+    S = ENV.n_cells
+    s, g = np.meshgrid(np.arange(S), np.arange(S), indexing="ij")
+    mask = s != g
+    rates = {}
+    for her in (False, True):
+        Q = goal_q_learning(ENV, 1500, her=her, epsilon=0.5, rng=4)
+        rates[her] = success_rate(ENV, lambda x, y: Q[x, y].argmax(axis=1), (s[mask], g[mask]))
+    assert rates[True] > rates[False] + 0.05
+
+
+@pytest.mark.parametrize("call, exc, msg", [
+    (lambda: shortest_path_lengths(GridWorld(BARRIER_MAP, slip=0.1)), ValueError, "needs deterministic dynamics"),
+    (lambda: shortest_path_lengths("grid"), TypeError, "env must be a GridWorld"),
+    (lambda: random_walks(ENV, 0, 5), ValueError, "n_episodes and length must be >= 1"),
+    (lambda: hindsight_pairs(np.zeros((2, 4), int), np.zeros((2, 3), int), 4), ValueError, r"k must be in \[1, 3\]"),
+    (lambda: k_step_test(ENV, None, [0], [1], 0), ValueError, "k must be >= 1"),
+    (lambda: train_pchid(ENV, *random_walks(ENV, 2, 3, rng=0), 2, model="mlp"), ValueError, "model must be 'tabular' or 'displacement'"),
+    (lambda: goal_q_learning(ENV, 10, her=True, epsilon=1.5), ValueError, r"epsilon must lie in \[0, 1\]"),
+])
+def test_bad_input(call, exc, msg):
+    with pytest.raises(exc, match=msg):
+        call()
