@@ -12,6 +12,7 @@ parts:
       - file: book/04_exact_gradient_lab
   - caption: "Part IV: Ideas from the talk"
     chapters:
+      - file: book/10_pchid
       - file: book/11_ou_policy_evolution
   - caption: "Reference"
     chapters:

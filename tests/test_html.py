@@ -25,6 +25,7 @@ PAGES = {  # page -> what must be on it
     "book/02_finite_mdps.html": {"math": True, "widgets": True},
     "book/03_policy_search.html": {"math": True, "widgets": False},
     "book/04_exact_gradient_lab.html": {"math": True, "widgets": True},
+    "book/10_pchid.html": {"math": True, "widgets": False},
     "book/11_ou_policy_evolution.html": {"math": True, "widgets": True},
     "book/notation.html": {"math": True, "widgets": False},
     "book/glossary.html": {"math": False, "widgets": False},
@@ -157,7 +158,7 @@ def test_every_resource_loaded(pages, page):
 
 def test_chapters_have_figures_numbered_equations_and_cross_references(pages):
     for page in ("book/01_rl_problem.html", "book/02_finite_mdps.html", "book/03_policy_search.html",
-                 "book/04_exact_gradient_lab.html", "book/11_ou_policy_evolution.html"):
+                 "book/04_exact_gradient_lab.html", "book/10_pchid.html", "book/11_ou_policy_evolution.html"):
         f = pages[page]
         assert f["n_images"] >= (0 if page.startswith("book/03") else 3), f"{page} shows {f['n_images']} images"
         assert f["eqno"] >= 3, f"{page} has {f['eqno']} numbered equations"
