@@ -2,5 +2,6 @@
 from .batched import TabularBatchEnv
 from .gridworld import BARRIER_MAP, DEFAULT_MAP, GridWorld
 from .mountain_car import MountainCar, MountainCarBatch
+from .point_reach import PointReach
 
-__all__ = ["GridWorld", "DEFAULT_MAP", "BARRIER_MAP", "MountainCar", "MountainCarBatch", "TabularBatchEnv"]
+__all__ = ["GridWorld", "DEFAULT_MAP", "BARRIER_MAP", "MountainCar", "MountainCarBatch", "PointReach", "TabularBatchEnv"]
