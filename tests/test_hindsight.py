@@ -119,3 +119,28 @@ def test_her_beats_plain_q_learning_on_the_barrier_map():
 def test_bad_input(call, exc, msg):
     with pytest.raises(exc, match=msg):
         call()
+
+
+def test_pehid_grid_learns_and_is_reproducible():
+    from course_lib.hindsight.pehid import linear_schedule, pehid_grid
+
+    np.testing.assert_allclose(linear_schedule(1.0, 0.1, 4), [1.0, 0.7, 0.4, 0.1])
+    S = ENV.n_cells
+    s, g = np.meshgrid(np.arange(S), np.arange(S), indexing="ij")
+    mask = s != g
+    _, steps, success = pehid_grid(ENV, n_rounds=4, episodes_per_round=40, K=4, eval_pairs=(s[mask], g[mask]), rng=0, n_iter=100)
+    assert steps.tolist() == [1200, 2400, 3600, 4800]
+    assert success[-1] > 0.7 and success[-1] >= success[0]
+    _, _, again = pehid_grid(ENV, n_rounds=4, episodes_per_round=40, K=4, eval_pairs=(s[mask], g[mask]), rng=0, n_iter=100)
+    np.testing.assert_array_equal(success, again)
+
+
+def test_pehid_bad_input():
+    from course_lib.hindsight.pehid import linear_schedule, pehid_grid
+
+    with pytest.raises(ValueError, match="need 0 <= eps_end <= eps_start <= 1"):
+        pehid_grid(ENV, n_rounds=2, episodes_per_round=2, K=1, eps_start=0.1, eps_end=0.5)
+    with pytest.raises(ValueError, match="n_rounds must be a positive integer"):
+        pehid_grid(ENV, n_rounds=0, episodes_per_round=2, K=1)
+    with pytest.raises(ValueError, match="n must be >= 1"):
+        linear_schedule(1, 0, 0)

@@ -46,3 +46,14 @@ def test_one_step_hid_is_near_optimal_and_test_is_one_sided():
 def test_bad_input(call, msg):
     with pytest.raises(ValueError, match=msg):
         call()
+
+
+def test_pehid_reach_solves_the_task():
+    from course_lib.hindsight.pehid import pehid_reach
+
+    rng = np.random.default_rng(5)
+    tasks = (rng.uniform(-1, 1, (300, 2)), rng.uniform(-1, 1, (300, 2)))
+    _, steps, success = pehid_reach(ENV, n_rounds=3, episodes_per_round=4, K=3, eval_tasks=tasks, rng=0)
+    assert steps.tolist() == [200, 400, 600] and success[-1] > 0.98
+    with pytest.raises(ValueError, match="need 0 <= sigma_end <= sigma_start"):
+        pehid_reach(ENV, n_rounds=2, episodes_per_round=2, K=1, sigma_start=0.1, sigma_end=0.5)

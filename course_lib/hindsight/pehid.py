@@ -1,0 +1,117 @@
+r"""Policy evolution with hindsight inverse dynamics (PEHID).
+
+PEHID (talk §3) learns the 1..K-step hindsight transitions *together*, from experience
+gathered by the current policy itself, and decays the exploration noise linearly — the
+recipe the OU first-hitting-time view suggests (large noise while goal awareness is low,
+then hand over to the policy).  Each round:
+
+1. act towards random goals with the current policy plus exploration noise
+   (random actions with probability :math:`\epsilon_r` on the grid; Gaussian noise of
+   scale :math:`\sigma_r` on PointReach), :math:`\epsilon_r, \sigma_r` decaying linearly;
+2. turn every segment :math:`s_t \to s_{t+k}`, :math:`k \le K`, into a hindsight pair and
+   keep those TEST accepts — the transitions "not yet mastered";
+3. refit the HID model on everything kept so far.
+
+Success rate is recorded against the number of environment steps used, the measure of
+sample efficiency used to compare with PCHID (which learns from random walks, one k after
+another).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..envs.gridworld import GridWorld
+from ..envs.point_reach import PointReach
+from ..rng import as_generator
+from . import continuous as cont
+from . import pchid
+
+__all__ = ["linear_schedule", "pehid_grid", "pehid_reach"]
+
+
+def linear_schedule(start: float, end: float, n: int) -> np.ndarray:
+    """``n`` values decaying linearly from ``start`` to ``end``."""
+    if n < 1:
+        raise ValueError(f"n must be >= 1; got {n}")
+    return np.linspace(start, end, n) if n > 1 else np.array([start], float)
+
+
+def _check_rounds(n_rounds, episodes_per_round, length, K):
+    for name, v in (("n_rounds", n_rounds), ("episodes_per_round", episodes_per_round), ("length", length), ("K", K)):
+        if int(v) != v or v < 1:
+            raise ValueError(f"{name} must be a positive integer; got {v!r}")
+
+
+def pehid_grid(env: GridWorld, *, n_rounds: int, episodes_per_round: int, K: int, length: int = 30,
+               eps_start: float = 1.0, eps_end: float = 0.1, eval_pairs=None, rng=None, **model_kw):
+    """PEHID on a deterministic grid world with :class:`~course_lib.hindsight.pchid.DisplacementHID`.
+
+    Returns
+    -------
+    model : DisplacementHID
+    steps : ndarray (n_rounds,)
+        Environment steps used after each round.
+    success : ndarray (n_rounds,)
+        Success rate on ``eval_pairs = (s, g)`` after each round (empty if not given).
+    """
+    pchid._check_env(env)
+    _check_rounds(n_rounds, episodes_per_round, length, K)
+    if not 0 <= eps_end <= eps_start <= 1:
+        raise ValueError(f"need 0 <= eps_end <= eps_start <= 1; got {eps_start}, {eps_end}")
+    g_rng = as_generator(rng)
+    model = pchid.DisplacementHID(env, **model_kw)
+    kept, steps, success = [], [], []
+    fitted = False
+    for r, eps in enumerate(linear_schedule(eps_start, eps_end, n_rounds)):
+        n = episodes_per_round
+        s = g_rng.integers(env.n_cells, size=n)
+        goal = g_rng.integers(env.n_cells, size=n)
+        states = np.empty((n, length + 1), dtype=np.int64)
+        actions = np.empty((n, length), dtype=np.int64)
+        states[:, 0] = s
+        for t in range(length):
+            greedy = model.policy(states[:, t], goal) if fitted else g_rng.integers(4, size=n)
+            explore = g_rng.random(n) < eps
+            actions[:, t] = np.where(explore, g_rng.integers(4, size=n), greedy)
+            states[:, t + 1] = env.next_cell[states[:, t], actions[:, t]]
+        for k in range(1, K + 1):                                  # all k at once, TEST against the current policy
+            ps, pg, pa = pchid.hindsight_pairs(states, actions, k)
+            keep = pchid.k_step_test(env, model.policy, ps, pg, k) if fitted else ps != pg
+            kept.append((ps[keep], pg[keep], pa[keep]))
+        model.fit(*(np.concatenate(c) for c in zip(*kept)))
+        fitted = True
+        steps.append((r + 1) * n * length)
+        if eval_pairs is not None:
+            success.append(pchid.success_rate(env, model.policy, eval_pairs))
+    return model, np.array(steps), np.array(success)
+
+
+def pehid_reach(env: PointReach, *, n_rounds: int, episodes_per_round: int, K: int, length: int = 50,
+                sigma_start: float = 1.0, sigma_end: float = 0.1, eval_tasks=None, rng=None):
+    """PEHID on PointReach with :class:`~course_lib.hindsight.continuous.LinearHID` and Gaussian exploration."""
+    _check_rounds(n_rounds, episodes_per_round, length, K)
+    if not 0 <= sigma_end <= sigma_start:
+        raise ValueError(f"need 0 <= sigma_end <= sigma_start; got {sigma_start}, {sigma_end}")
+    g_rng = as_generator(rng)
+    model, kept, steps, success = cont.LinearHID(), [], [], []
+    fitted = False
+    for r, sigma in enumerate(linear_schedule(sigma_start, sigma_end, n_rounds)):
+        n = episodes_per_round
+        x = np.empty((n, length + 1, 2))
+        u = np.empty((n, length, 2))
+        x[:, 0] = g_rng.uniform(-1, 1, (n, 2))
+        goal = g_rng.uniform(-1, 1, (n, 2))
+        for t in range(length):
+            mean = model.policy(x[:, t], goal) if fitted else np.zeros((n, 2))
+            u[:, t] = np.clip(mean + sigma * g_rng.standard_normal((n, 2)), -1, 1)
+            x[:, t + 1] = np.clip(x[:, t] + env.max_speed * u[:, t], -1, 1)
+        for k in range(1, K + 1):
+            xs, gs, us = x[:, :-k].reshape(-1, 2), x[:, k:].reshape(-1, 2), u[:, : length - k + 1].reshape(-1, 2)
+            keep = cont.k_step_test(env, model.policy, xs, gs, k) if fitted else np.linalg.norm(xs - gs, axis=1) > env.radius
+            kept.append((xs[keep], gs[keep], us[keep]))
+        model.fit(*(np.concatenate(c) for c in zip(*kept)))
+        fitted = True
+        steps.append((r + 1) * n * length)
+        if eval_tasks is not None:
+            success.append(float(np.isfinite(cont.rollout_steps(env, model.policy, *eval_tasks, length)).mean()))
+    return model, np.array(steps), np.array(success)
