@@ -11,7 +11,7 @@ from ..policies import SoftmaxPolicy
 from ..rng import as_generator
 from . import exact
 
-__all__ = ["LearningResult", "Recorder", "Simulator", "check_real", "check_int", "check_state", "check_finite", "initial_theta"]
+__all__ = ["LearningResult", "Recorder", "Simulator", "fixed_policy_simulator", "check_real", "check_int", "check_state", "check_finite", "initial_theta"]
 
 
 def check_real(name: str, x, *, low=None, high=None, low_open=False, high_open=False) -> float:
@@ -85,6 +85,23 @@ class Simulator:
         r = self.mdp.R[self.s, a]
         self.s = _inverse_cdf(self.cum_P[self.s, a], self.rng.random(self.n_runs))
         return r
+
+
+def fixed_policy_simulator(mdp, policy, theta, n_runs: int, rng, mu0):
+    """A :class:`Simulator` for ``n_runs`` paths under one fixed ``theta`` (K, A), for the gradient estimators.
+
+    ``mu0="stationary"`` starts every path from the stationary distribution of ``theta``'s
+    policy.  Returns the simulator and ``theta`` broadcast to (n_runs, K, A).
+    """
+    theta = np.asarray(theta, dtype=float)
+    if theta.shape != policy.shape:
+        raise ValueError(f"theta must have shape {policy.shape}; got {theta.shape}")
+    if isinstance(mu0, str):
+        if mu0 != "stationary":
+            raise ValueError(f"mu0 must be 'stationary' or a distribution over states; got {mu0!r}")
+        mu0 = mdp.stationary_distribution(policy.state_matrix(theta))
+    sim = Simulator(mdp, policy, n_runs, rng, mu0)
+    return sim, np.broadcast_to(theta, (sim.n_runs, *policy.shape))
 
 
 def check_finite(theta, t: int, learner: str):

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import Recorder, Simulator, check_int, check_real, initial_theta
+from ._common import Recorder, Simulator, check_int, check_real, fixed_policy_simulator, initial_theta
 
 __all__ = ["gpomdp_estimate", "olpomdp"]
 
@@ -51,13 +51,7 @@ def gpomdp_estimate(mdp, policy, theta, *, beta: float, T: int, n_runs: int = 1,
     """
     beta = check_real("beta", beta, low=0.0, high=1.0, high_open=True)
     T, n_runs = check_int("T", T), check_int("n_runs", n_runs)
-    theta = np.asarray(theta, dtype=float)
-    if theta.shape != policy.shape:
-        raise ValueError(f"theta must have shape {policy.shape}; got {theta.shape}")
-    if isinstance(mu0, str) and mu0 == "stationary":
-        mu0 = mdp.stationary_distribution(policy.state_matrix(theta))
-    sim = Simulator(mdp, policy, n_runs, rng, mu0)
-    thetas = np.broadcast_to(theta, (n_runs, *policy.shape))
+    sim, thetas = fixed_policy_simulator(mdp, policy, theta, n_runs, rng, mu0)
     z = np.zeros((n_runs, *policy.shape))
     delta = np.zeros_like(z)
     for _ in range(T):

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import Recorder, Simulator, check_int, check_real, initial_theta
+from ._common import Recorder, Simulator, check_int, check_real, fixed_policy_simulator, initial_theta
 
 __all__ = ["kimura", "kimura_estimate"]
 
@@ -51,11 +51,7 @@ def kimura_estimate(mdp, policy, theta, *, gamma: float, T: int, baseline: float
     gamma = check_real("gamma", gamma, low=0.0, high=1.0, high_open=True)
     b = check_real("baseline", baseline)
     T, n_runs = check_int("T", T), check_int("n_runs", n_runs)
-    theta = np.asarray(theta, dtype=float)
-    if isinstance(mu0, str) and mu0 == "stationary":
-        mu0 = mdp.stationary_distribution(policy.state_matrix(theta))
-    sim = Simulator(mdp, policy, n_runs, rng, mu0)
-    thetas = np.broadcast_to(theta, (n_runs, *policy.shape))
+    sim, thetas = fixed_policy_simulator(mdp, policy, theta, n_runs, rng, mu0)
     D = np.zeros((n_runs, *policy.shape))
     total = np.zeros_like(D)
     for _ in range(T):

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import Recorder, Simulator, check_int, check_real, check_state, initial_theta
+from ._common import Recorder, Simulator, check_int, check_real, check_state, fixed_policy_simulator, initial_theta
 
 __all__ = ["reinforce", "reinforce_estimate"]
 
@@ -53,9 +53,7 @@ def reinforce_estimate(mdp, policy, theta, *, reset_state: int, baseline: float,
     i_star = check_state(mdp, reset_state)
     b = check_real("baseline", baseline)
     n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
-    theta = np.asarray(theta, dtype=float)
-    sim = Simulator(mdp, policy, n_runs, rng, np.eye(mdp.n_states)[i_star])
-    thetas = np.broadcast_to(theta, (n_runs, *policy.shape))
+    sim, thetas = fixed_policy_simulator(mdp, policy, theta, n_runs, rng, np.eye(mdp.n_states)[i_star])
     e_sum = np.zeros((n_runs, *policy.shape))
     adv, length = np.zeros(n_runs), np.zeros(n_runs, dtype=int)
     terms, lengths = [], []
