@@ -115,6 +115,7 @@ def test_her_beats_plain_q_learning_on_the_barrier_map():
     (lambda: k_step_test(ENV, None, [0], [1], 0), ValueError, "k must be >= 1"),
     (lambda: train_pchid(ENV, *random_walks(ENV, 2, 3, rng=0), 2, model="mlp"), ValueError, "model must be 'tabular' or 'displacement'"),
     (lambda: goal_q_learning(ENV, 10, her=True, epsilon=1.5), ValueError, r"epsilon must lie in \[0, 1\]"),
+    (lambda: goal_q_learning(ENV, 10, her=True, alpha=0.0), ValueError, r"alpha must lie in \(0, 1\]; got 0.0"),
 ])
 def test_bad_input(call, exc, msg):
     with pytest.raises(exc, match=msg):

@@ -24,9 +24,11 @@ def goal_q_learning(env: GridWorld, n_episodes: int, *, her: bool, length: int =
     """Train a goal-conditioned Q table, shape (S, S, 4); ``callback(episode, Q)`` every ``callback_every`` episodes."""
     if env.slip != 0:
         raise ValueError("goal_q_learning here assumes deterministic moves (slip = 0)")
-    for name, v, lo, hi in (("epsilon", epsilon, 0, 1), ("alpha", alpha, 0, 1), ("gamma", gamma, 0, 1)):
-        if not lo <= v <= hi or (name != "epsilon" and v == 0):
-            raise ValueError(f"{name} must lie in ({lo}, {hi}]" if name != "epsilon" else f"epsilon must lie in [0, 1]; got {v}")
+    if not 0 <= epsilon <= 1:
+        raise ValueError(f"epsilon must lie in [0, 1]; got {epsilon}")
+    for name, v in (("alpha", alpha), ("gamma", gamma)):
+        if not 0 < v <= 1:
+            raise ValueError(f"{name} must lie in (0, 1]; got {v}")
     g_rng = as_generator(rng)
     S = env.n_cells
     Q = np.zeros((S, S, 4))
@@ -52,9 +54,7 @@ def goal_q_learning(env: GridWorld, n_episodes: int, *, her: bool, length: int =
         for gl in goals:
             for t in range(len(at)):                                  # in time order, as an agent would
                 done = nx[t] == gl[t]
-                target = 0.0 if done else -1.0 + gamma * Q[nx[t], gl[t]].max()
-                if done:
-                    target = -1.0 + 0.0
+                target = -1.0 + (0.0 if done else gamma * Q[nx[t], gl[t]].max())   # -1 per step; the goal ends it
                 Q[st[t], gl[t], at[t]] += alpha * (target - Q[st[t], gl[t], at[t]])
         if callback is not None and ep % callback_every == 0:
             callback(ep, Q)
