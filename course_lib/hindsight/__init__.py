@@ -1,1 +1,1 @@
-"""Hindsight methods from the talk: PCHID (and, later, PEHID)."""
+"""Hindsight methods from the talk: PCHID and PEHID, with HER baselines (grid world and PointReach)."""

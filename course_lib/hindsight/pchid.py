@@ -185,17 +185,22 @@ class DisplacementHID:
 
     def fit(self, s, g, a):
         s, g, a = np.asarray(s), np.asarray(g), np.asarray(a)
-        psi, pattern = self._features(s, g)
-        Y = np.eye(4)[a]
         n = len(a)
-        count = np.zeros(self.V.shape[:2])
-        np.add.at(count, (s, pattern), 1.0)
+        # the loss depends on the data only through the action counts of each distinct (s, g) pair
+        pair, where = np.unique(s * self.env.n_cells + g, return_inverse=True)
+        Y = np.zeros((len(pair), 4))
+        np.add.at(Y, (where, a), 1.0)                          # (pairs, 4) action counts
+        s, g = pair // self.env.n_cells, pair % self.env.n_cells
+        psi, pattern = self._features(s, g)
+        n_pair = Y.sum(axis=1, keepdims=True)
+        cell = s * 9 + pattern                                 # flat index of V[s, pattern]
+        count = np.bincount(cell, weights=n_pair[:, 0], minlength=self.V.shape[0] * 9).reshape(self.V.shape[:2])
         per_entry = n / np.maximum(count, 1.0)[:, :, None]     # each V[s, pattern] sees only its own examples
         for _ in range(self.n_iter):
             z = psi @ self.W + self.V[s, pattern]
             p = np.exp(z - z.max(axis=1, keepdims=True))
             p /= p.sum(axis=1, keepdims=True)
-            err = (p - Y) / n                                  # gradient of the mean cross-entropy w.r.t. logits
+            err = (n_pair * p - Y) / n                         # gradient of the mean cross-entropy w.r.t. logits
             gV = np.zeros_like(self.V)
             np.add.at(gV, (s, pattern), err)
             self.W -= self.lr * (psi.T @ err + self.l2 * self.W)

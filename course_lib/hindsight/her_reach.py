@@ -1,0 +1,153 @@
+r"""A simple HER baseline for :class:`~course_lib.envs.PointReach`: tile-coded Q-learning with relabelling.
+
+The continuous counterpart of :func:`course_lib.hindsight.her.goal_q_learning`, and the
+kind of baseline the HER paper {cite}`andrychowicz2017` improves on with a deep critic:
+
+* **actions** — 25 velocity commands, the grid :math:`\{-1, -\tfrac12, 0, \tfrac12, 1\}^2`
+  (:data:`ACTIONS`); its reachable lattice has spacing :math:`v_{\max}/2 = 0.05`, so every
+  goal is within :math:`0.035 <` ``radius`` of a reachable point;
+* **Q-function** — linear in a tile coding ({cite}`sutton1998`, §8.3.2) of the displacement
+  :math:`d = g - x` (the task is translation invariant away from the walls), one weight
+  per (tile, action): :math:`Q(x, g, a) = \sum_{i=1}^{n} w[\text{tile}_i(g - x), a]`;
+* **learning** — episodes are run in batches of ``batch`` with :math:`\epsilon`-greedy
+  actions; their transitions (with the episode's goal and, for HER, ``n_relabel`` goals
+  achieved later in the same episode — the "future" strategy) are replayed ``sweeps``
+  times with the Q-learning target
+
+  .. math:: y = \begin{cases} 0 & \|x' - g\| \le r \text{ (the goal ends the episode)}\\
+            -1 + \gamma \max_{a'} Q(x', g, a') & \text{otherwise,}\end{cases}
+
+  and each weight moves ``alpha / n_tilings`` times the mean TD error of the transitions
+  that touch it (a batch semi-gradient step, normalised per weight so that popular tiles
+  do not overshoot).
+
+Weights start at 0, which is optimistic (every return is :math:`\le 0`); the chapter
+discusses what that does to the comparison with and without HER.
+"""
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from ..envs.point_reach import PointReach
+from ..rng import as_generator
+
+__all__ = ["ACTIONS", "DisplacementTiles", "reach_q_learning", "greedy_success"]
+
+_LEVELS = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
+ACTIONS = np.array([(a, b) for a in _LEVELS for b in _LEVELS])
+"""The 25 discrete velocity commands, shape (25, 2)."""
+
+
+class DisplacementTiles:
+    r"""Tile coding of a displacement :math:`d \in [-2, 2]^2`.
+
+    ``n_tilings`` square grids of side ``width``, each shifted by a different fraction of
+    a tile along the direction (1, 3) (Sutton & Barto's asymmetric offsets).
+
+    ========  ====================  ================================
+    name      shape                 meaning
+    ========  ====================  ================================
+    ``d``     (M, 2)                displacements ``g - x``
+    return    (M, n_tilings) int    index of the active tile per tiling
+    ========  ====================  ================================
+    """
+
+    def __init__(self, n_tilings: int = 8, width: float = 0.5):
+        if isinstance(n_tilings, bool) or not isinstance(n_tilings, numbers.Integral) or n_tilings < 1:
+            raise ValueError(f"n_tilings must be a positive integer; got {n_tilings!r}")
+        if not isinstance(width, numbers.Real) or not 0 < width <= 4:
+            raise ValueError(f"width must be a number in (0, 4]; got {width!r}")
+        self.n_tilings, self.width = int(n_tilings), float(width)
+        self.per_side = int(np.ceil(4 / self.width)) + 1
+        self.n_features = self.n_tilings * self.per_side ** 2
+        self.offsets = (np.arange(self.n_tilings)[:, None] * np.array([1.0, 3.0]) / self.n_tilings % 1.0) * self.width
+
+    def __call__(self, d) -> np.ndarray:
+        d = np.asarray(d, dtype=float)
+        if d.ndim != 2 or d.shape[1] != 2:
+            raise ValueError(f"displacements must have shape (M, 2); got {d.shape}")
+        ij = np.floor((np.clip(d, -2, 2)[:, None, :] + 2 + self.offsets) / self.width).astype(np.int64)
+        return (np.arange(self.n_tilings) * self.per_side + ij[..., 0]) * self.per_side + ij[..., 1]
+
+
+def _q(w, tiles, x, g):
+    """Q-values of all actions, shape (M, 25)."""
+    return w[tiles(g - x)].sum(axis=1)
+
+
+def greedy_success(env: PointReach, w, tiles, x0, goals, max_steps: int | None = None) -> float:
+    """Fraction of tasks ``(x0[i], goals[i])`` the greedy policy of ``w`` solves within ``max_steps``."""
+    x = np.array(x0, dtype=float, copy=True)
+    goals = np.asarray(goals, float)
+    done = np.linalg.norm(x - goals, axis=1) <= env.radius
+    for _ in range(env.max_steps if max_steps is None else max_steps):
+        a = _q(w, tiles, x, goals).argmax(axis=1)
+        x = np.where(done[:, None], x, np.clip(x + env.max_speed * ACTIONS[a], -1, 1))
+        done |= np.linalg.norm(x - goals, axis=1) <= env.radius
+    return float(done.mean())
+
+
+def reach_q_learning(env: PointReach, n_episodes: int, *, her: bool, batch: int = 16, epsilon: float = 0.3,
+                     alpha: float = 1.0, gamma: float = 0.98, n_relabel: int = 4, sweeps: int = 4,
+                     tiles: DisplacementTiles | None = None, rng=None, callback=None):
+    """Train the tile-coded goal-conditioned Q-function on ``env``; returns the weights, shape (F, 25).
+
+    ``n_episodes`` is rounded up to a whole number of batches; ``callback(episodes, w)``
+    runs after every batch.  Raises ``FloatingPointError`` if the weights become NaN/inf.
+    """
+    if not isinstance(env, PointReach):
+        raise TypeError(f"env must be a PointReach; got {type(env).__name__}")
+    for name, v in (("n_episodes", n_episodes), ("batch", batch), ("sweeps", sweeps)):
+        if isinstance(v, bool) or not isinstance(v, numbers.Integral) or v < 1:
+            raise ValueError(f"{name} must be a positive integer; got {v!r}")
+    if isinstance(n_relabel, bool) or not isinstance(n_relabel, numbers.Integral) or n_relabel < 0:
+        raise ValueError(f"n_relabel must be a non-negative integer; got {n_relabel!r}")
+    if not 0 <= epsilon <= 1:
+        raise ValueError(f"epsilon must lie in [0, 1]; got {epsilon}")
+    for name, v in (("alpha", alpha), ("gamma", gamma)):
+        if not 0 < v <= 1:
+            raise ValueError(f"{name} must lie in (0, 1]; got {v}")
+    g_rng = as_generator(rng)
+    tiles = DisplacementTiles() if tiles is None else tiles
+    A, T, F = len(ACTIONS), env.max_steps, tiles.n_features
+    w = np.zeros((F, A))
+    step_of = np.tile(np.arange(T), batch)                          # t of each flattened transition
+    episode_of = np.repeat(np.arange(batch), T)
+    for done_episodes in range(batch, n_episodes + batch, batch):
+        # act: a batch of epsilon-greedy episodes (run to max_steps; success is judged in the replay)
+        x = g_rng.uniform(-1, 1, (batch, 2))
+        goal = g_rng.uniform(-1, 1, (batch, 2))
+        xs, acts = [x], []
+        for _ in range(T):
+            greedy = _q(w, tiles, x, goal).argmax(axis=1)
+            a = np.where(g_rng.random(batch) < epsilon, g_rng.integers(A, size=batch), greedy)
+            x = np.clip(x + env.max_speed * ACTIONS[a], -1, 1)
+            xs.append(x)
+            acts.append(a)
+        X, U = np.stack(xs, axis=1), np.stack(acts, axis=1)        # (batch, T+1, 2), (batch, T)
+        s, s2, a = X[:, :-1].reshape(-1, 2), X[:, 1:].reshape(-1, 2), U.reshape(-1)
+        goals = [np.repeat(goal, T, axis=0)]
+        for _ in range(n_relabel if her else 0):                    # "future": a state achieved after t
+            goals.append(X[episode_of, g_rng.integers(step_of, T) + 1])
+        # keep the transitions up to the first arrival at their goal (the goal ends the episode)
+        G = np.concatenate(goals)
+        S, S2, Aa = np.tile(s, (len(goals), 1)), np.tile(s2, (len(goals), 1)), np.tile(a, len(goals))
+        hit = (env.compute_reward(S2, G) == 0).reshape(len(goals), batch, T)
+        before = np.cumsum(hit, axis=2) - hit == 0                  # no earlier arrival in that episode
+        keep = before.reshape(-1) & (np.linalg.norm(S - G, axis=1) > env.radius)
+        S, S2, Aa, G, reached = S[keep], S2[keep], Aa[keep], G[keep], hit.reshape(-1)[keep]
+        f = tiles(G - S)
+        idx = (f * A + Aa[:, None]).reshape(-1)                     # flat index of each touched weight
+        count = np.bincount(idx, minlength=F * A).reshape(F, A)
+        for _ in range(sweeps):
+            target = np.where(reached, 0.0, -1.0 + gamma * _q(w, tiles, S2, G).max(axis=1))
+            err = target - w[f, Aa[:, None]].sum(axis=1)
+            total = np.bincount(idx, weights=np.repeat(err, tiles.n_tilings), minlength=F * A).reshape(F, A)
+            w += alpha / tiles.n_tilings * total / np.maximum(count, 1)
+        if not np.all(np.isfinite(w)):
+            raise FloatingPointError(f"reach_q_learning diverged after {done_episodes} episodes; reduce alpha")
+        if callback is not None:
+            callback(done_episodes, w)
+    return w

@@ -1,0 +1,89 @@
+"""Tests for the tile-coded HER baseline on PointReach (course_lib.hindsight.her_reach)."""
+import numpy as np
+import pytest
+
+from course_lib.envs import PointReach
+from course_lib.hindsight import continuous as cont
+from course_lib.hindsight import her_reach as hr
+
+
+def test_action_lattice_reaches_every_goal():
+    # the 25 commands move on a lattice of spacing v_max / 2: any point is within (v/2)/sqrt(2) of it
+    env = PointReach()
+    steps = np.unique(np.round(env.max_speed * hr.ACTIONS[:, 0], 12))
+    assert len(hr.ACTIONS) == 25 and np.allclose(np.diff(steps), env.max_speed / 2)
+    assert env.max_speed / 2 / np.sqrt(2) < env.radius
+
+
+def test_tiles_cover_each_point_once_per_tiling():
+    tiles = hr.DisplacementTiles(n_tilings=4, width=0.5)
+    d = np.random.default_rng(0).uniform(-2, 2, (1000, 2))
+    idx = tiles(d)
+    assert idx.shape == (1000, 4) and idx.min() >= 0 and idx.max() < tiles.n_features
+    per_tiling = tiles.per_side ** 2
+    assert np.array_equal(idx // per_tiling, np.broadcast_to(np.arange(4), idx.shape))   # one tile in each tiling
+    # points closer than the smallest offset step share tiles in most tilings; far points share none
+    assert np.all((tiles(d) == tiles(d + 3.0 * tiles.width * np.sign(-d))).sum(axis=1) == 0)
+
+
+def test_same_seed_same_weights_and_learning_happens():
+    env = PointReach()
+    tiles = hr.DisplacementTiles(n_tilings=8, width=0.5)
+    w1 = hr.reach_q_learning(env, 800, her=True, tiles=tiles, rng=3)
+    w2 = hr.reach_q_learning(env, 800, her=True, tiles=tiles, rng=3)
+    assert np.array_equal(w1, w2)
+    rng = np.random.default_rng(1)
+    x, g = rng.uniform(-1, 1, (400, 2)), rng.uniform(-1, 1, (400, 2))
+    untrained = hr.greedy_success(env, np.zeros_like(w1), tiles, x, g)
+    assert hr.greedy_success(env, w1, tiles, x, g) > untrained + 0.2
+
+
+def test_learnt_values_respect_the_return_bounds():
+    # every return lies in [-1/(1-gamma), 0]; the learnt Q of visited pairs should too (within a little overshoot)
+    env, gamma = PointReach(), 0.9
+    tiles = hr.DisplacementTiles(n_tilings=8, width=0.5)
+    w = hr.reach_q_learning(env, 400, her=True, gamma=gamma, tiles=tiles, rng=0)
+    rng = np.random.default_rng(2)
+    x, g = rng.uniform(-1, 1, (500, 2)), rng.uniform(-1, 1, (500, 2))
+    q = hr._q(w, tiles, x, g)
+    assert q.max() <= 1e-9 and q.min() >= -1 / (1 - gamma) - 1e-6
+
+
+def test_greedy_value_orders_tasks_by_distance():
+    # tasks needing more steps get lower greedy values: the Q-function learnt the geometry
+    env = PointReach()
+    tiles = hr.DisplacementTiles(n_tilings=16, width=0.5)
+    w = hr.reach_q_learning(env, 1600, her=True, tiles=tiles, rng=4)
+    rng = np.random.default_rng(5)
+    x, g = rng.uniform(-1, 1, (2000, 2)), rng.uniform(-1, 1, (2000, 2))
+    j = cont.min_steps(env, x, g)
+    v = hr._q(w, tiles, x, g).max(axis=1)
+    means = [v[j == k].mean() for k in (2, 5, 10) if (j == k).any()]
+    assert len(means) == 3 and means[0] > means[1] > means[2]
+
+
+def test_bad_inputs():
+    env = PointReach()
+    with pytest.raises(TypeError, match="PointReach"):
+        hr.reach_q_learning("env", 10, her=True)
+    for kw, msg in ((dict(n_episodes=0), "n_episodes"), (dict(batch=0), "batch"), (dict(epsilon=2.0), "epsilon"),
+                    (dict(alpha=0.0), "alpha"), (dict(gamma=1.5), "gamma"), (dict(n_relabel=-1), "n_relabel")):
+        args = dict(n_episodes=10, her=True) | kw
+        with pytest.raises(ValueError, match=msg):
+            hr.reach_q_learning(env, **args)
+    with pytest.raises(ValueError, match="n_tilings"):
+        hr.DisplacementTiles(n_tilings=0)
+    with pytest.raises(ValueError, match="width"):
+        hr.DisplacementTiles(width=-1.0)
+    with pytest.raises(ValueError, match=r"\(M, 2\)"):
+        hr.DisplacementTiles()(np.zeros(3))
+
+
+def test_divergence_is_reported():
+    tiles = hr.DisplacementTiles(n_tilings=2, width=0.5)
+
+    def poison(episodes, w):                     # a NaN written after the first batch ...
+        w[0, 0] = np.nan
+
+    with pytest.raises(FloatingPointError, match="diverged after 32 episodes"):   # ... is caught after the second
+        hr.reach_q_learning(PointReach(), 32, her=False, batch=16, tiles=tiles, rng=0, callback=poison)
