@@ -14,6 +14,7 @@ parts:
     chapters:
       - file: book/10_pchid
       - file: book/11_ou_policy_evolution
+      - file: book/12_social_influences
   - caption: "Reference"
     chapters:
       - file: book/notation

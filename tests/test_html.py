@@ -27,6 +27,7 @@ PAGES = {  # page -> what must be on it
     "book/04_exact_gradient_lab.html": {"math": True, "widgets": True},
     "book/10_pchid.html": {"math": True, "widgets": False},
     "book/11_ou_policy_evolution.html": {"math": True, "widgets": True},
+    "book/12_social_influences.html": {"math": True, "widgets": True},
     "book/notation.html": {"math": True, "widgets": False},
     "book/glossary.html": {"math": False, "widgets": False},
     "book/bibliography.html": {"math": False, "widgets": False},  # pybtex renders $\lambda$ as λ

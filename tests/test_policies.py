@@ -1,16 +1,8 @@
 import numpy as np
 import pytest
 
+from course_lib.gradcheck import numerical_gradient
 from course_lib.policies import SoftmaxPolicy
-
-
-def fd_grad(f, theta, eps=1e-6):
-    g = np.zeros_like(theta)
-    for i in np.ndindex(theta.shape):
-        e = np.zeros_like(theta)
-        e[i] = eps
-        g[i] = (f(theta + e) - f(theta - e)) / (2 * eps)
-    return g
 
 
 def test_grad_log_prob_matches_finite_differences():
@@ -19,7 +11,7 @@ def test_grad_log_prob_matches_finite_differences():
     theta = rng.normal(size=pol.shape)
     for obs in range(5):
         for a in range(4):
-            num = fd_grad(lambda th: pol.log_prob(th, obs, a), theta)
+            num = numerical_gradient(lambda th: pol.log_prob(th, obs, a), theta)
             np.testing.assert_allclose(pol.grad_log_prob(theta, obs, a), num, atol=1e-8)
 
 
@@ -30,7 +22,7 @@ def test_state_grad_matches_finite_differences():
     G = pol.state_grad(theta)
     for s in range(5):
         for a in range(3):
-            np.testing.assert_allclose(G[s, a], fd_grad(lambda th: pol.state_matrix(th)[s, a], theta), atol=1e-8)
+            np.testing.assert_allclose(G[s, a], numerical_gradient(lambda th: pol.state_matrix(th)[s, a], theta), atol=1e-8)
 
 
 def test_probs_are_stable_for_huge_logits():

@@ -7,6 +7,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ._common import check_step
+
 __all__ = ["PointReach"]
 
 
@@ -78,11 +80,7 @@ class PointReach(gym.Env):
         return self._obs(), {"is_success": bool(np.linalg.norm(self._x - self._g) <= self.radius)}
 
     def step(self, action):
-        if self._x is None:
-            raise RuntimeError("call reset() before step()")
-        u = np.asarray(action, dtype=np.float64)
-        if u.shape != (2,) or not np.all(np.isfinite(u)):
-            raise ValueError(f"action must be a finite array of shape (2,); got {action!r}")
+        u = check_step(self, action)
         self._x = np.clip(self._x + self.max_speed * np.clip(u, -1, 1), -1.0, 1.0)
         self._t += 1
         reward = float(self.compute_reward(self._x, self._g, {}))

@@ -1,0 +1,175 @@
+r"""Distances between policies and the uniqueness of a policy (talk section 4, eqs. 14-15, Theorems 4.1 and 4.3).
+
+Source: the talk's "Learning with social influences" {cite}`sun2019social`.
+
+* :func:`tv_distance` — total variation between action distributions,
+  :math:`D_{TV}(p, q) = \tfrac12\sum_a |p(a) - q(a)|`;
+* :func:`gaussian_tv` — the same between Gaussians with a shared diagonal covariance, in
+  closed form; :func:`gaussian_tv_mc` — the general diagonal case by Monte Carlo;
+* :func:`policy_distance` — eq. (14), :math:`\bar D^\rho_{TV}(\theta_i, \theta_j) = \mathbb E_{s\sim\rho}
+  D_{TV}(\theta_i(s), \theta_j(s))`, for a state distribution or a sample of states;
+* :func:`uniqueness` — eq. (15), the distance to the nearest reference policy;
+* :func:`visitation_distribution` and :func:`trajectory_distance` — Theorem 4.3: the
+  distance under the policy's own state distribution :math:`\rho_\theta`, estimated from a
+  single trajectory.
+
+=================  ================  ==========================================
+name               shape             meaning
+=================  ================  ==========================================
+``p``, ``q``       (..., A)          action distributions (rows sum to 1)
+``pi``             (S, A)            a tabular policy, one distribution per state
+``rho``            (S,)              a state distribution
+``mu``             (..., d)          Gaussian means
+``std``            (..., d)          Gaussian standard deviations
+``states``         (..., T)          visited states of one or more trajectories
+=================  ================  ==========================================
+"""
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+from scipy.special import ndtr
+
+from .mdp import FiniteMDP
+from .rng import as_generator
+
+__all__ = ["tv_distance", "gaussian_tv", "gaussian_tv_mc", "policy_distance", "uniqueness",
+           "visitation_distribution", "trajectory_distance"]
+
+_ATOL = 1e-8
+
+
+def _distributions(p, name):
+    p = np.asarray(p, dtype=float)
+    if p.ndim < 1 or p.shape[-1] < 1:
+        raise ValueError(f"{name} must have a last axis of actions; got shape {p.shape}")
+    if not np.all(np.isfinite(p)) or np.any(p < -_ATOL):
+        raise ValueError(f"{name} must hold non-negative finite probabilities")
+    worst = np.max(np.abs(p.sum(axis=-1) - 1.0))
+    if worst > 1e-6:
+        raise ValueError(f"{name} must sum to 1 over its last axis (actions); off by up to {worst:.3g}")
+    return p
+
+
+def tv_distance(p, q) -> np.ndarray:
+    r"""Total variation :math:`\tfrac12\sum_a|p_a - q_a|` over the last axis; shapes (..., A) -> (...).
+
+    >>> float(tv_distance([1.0, 0.0], [0.5, 0.5]))
+    0.5
+    """
+    p, q = _distributions(p, "p"), _distributions(q, "q")
+    if p.shape[-1] != q.shape[-1]:
+        raise ValueError(f"p and q must have the same number of actions; got {p.shape[-1]} and {q.shape[-1]}")
+    return 0.5 * np.abs(p - q).sum(axis=-1)
+
+
+def _gaussian_args(mu_p, mu_q, std):
+    mu_p, mu_q, std = (np.asarray(x, dtype=float) for x in (mu_p, mu_q, std))
+    try:
+        shape = np.broadcast_shapes(mu_p.shape, mu_q.shape, std.shape)
+    except ValueError:
+        raise ValueError(f"means and std must broadcast; got shapes {mu_p.shape}, {mu_q.shape}, {std.shape}") from None
+    if len(shape) < 1:
+        raise ValueError("Gaussian arguments need a last axis of action dimensions")
+    if not (np.all(np.isfinite(mu_p)) and np.all(np.isfinite(mu_q))):
+        raise ValueError("Gaussian means must be finite")
+    if not np.all(np.isfinite(std)) or np.any(std <= 0):
+        raise ValueError("standard deviations must be positive and finite")
+    return mu_p, mu_q, std
+
+
+def gaussian_tv(mu_p, mu_q, std) -> np.ndarray:
+    r"""Exact TV between :math:`N(\mu_p, \Sigma)` and :math:`N(\mu_q, \Sigma)`, :math:`\Sigma = \operatorname{diag}(\text{std}^2)`.
+
+    Along the whitened line joining the means the two densities are 1-D Gaussians at
+    distance :math:`\Delta = \|(\mu_p-\mu_q)/\text{std}\|` with unit variance (the orthogonal
+    directions cancel), so :math:`D_{TV} = \Phi(\Delta/2) - \Phi(-\Delta/2) = 2\Phi(\Delta/2) - 1`.
+    Shapes (..., d) -> (...).
+
+    >>> round(float(gaussian_tv([0.0], [0.0], [1.0])), 12)
+    0.0
+    """
+    mu_p, mu_q, std = _gaussian_args(mu_p, mu_q, std)
+    delta = np.sqrt((((mu_p - mu_q) / std) ** 2).sum(axis=-1))
+    return 2.0 * ndtr(delta / 2.0) - 1.0
+
+
+def gaussian_tv_mc(mu_p, std_p, mu_q, std_q, n_samples: int = 10_000, rng=None):
+    r"""TV between diagonal Gaussians with *different* covariances, by Monte Carlo.
+
+    :math:`D_{TV}(p, q) = \mathbb E_{x\sim p}[(1 - q(x)/p(x))_+]`, an expectation of a
+    quantity in [0, 1], so the sample mean is unbiased with standard error at most
+    :math:`1/(2\sqrt n)`.  Returns ``(estimate, standard_error)``, each of shape (...).
+    """
+    mu_p, mu_q, std_p = _gaussian_args(mu_p, mu_q, std_p)
+    std_q = _gaussian_args(mu_p, mu_q, std_q)[2]
+    if isinstance(n_samples, bool) or not isinstance(n_samples, numbers.Integral) or n_samples < 2:
+        raise ValueError(f"n_samples must be an integer >= 2; got {n_samples!r}")
+    g = as_generator(rng)
+    shape = np.broadcast_shapes(mu_p.shape, mu_q.shape, std_p.shape, std_q.shape)
+    x = mu_p + std_p * g.standard_normal((n_samples, *shape))
+    log_p = (-0.5 * ((x - mu_p) / std_p) ** 2 - np.log(std_p)).sum(axis=-1)
+    log_q = (-0.5 * ((x - mu_q) / std_q) ** 2 - np.log(std_q)).sum(axis=-1)
+    h = np.maximum(0.0, -np.expm1(log_q - log_p))
+    return h.mean(axis=0), h.std(axis=0, ddof=1) / np.sqrt(n_samples)
+
+
+def _weights(rho, n_states):
+    if rho is None:
+        return np.full(n_states, 1.0 / n_states)
+    rho = np.asarray(rho, dtype=float)
+    if rho.shape != (n_states,):
+        raise ValueError(f"rho must have shape ({n_states},), one weight per state; got {rho.shape}")
+    if np.any(rho < 0) or abs(rho.sum() - 1) > 1e-6:
+        raise ValueError("rho must be a probability distribution over states (non-negative, sums to 1)")
+    return rho
+
+
+def policy_distance(pi_i, pi_j, rho=None) -> float:
+    r"""Eq. (14): :math:`\sum_s \rho(s) D_{TV}(\pi_i(s), \pi_j(s))`; ``rho=None`` averages the rows (a state sample)."""
+    d = tv_distance(pi_i, pi_j)
+    if d.ndim != 1:
+        raise ValueError(f"policies must have shape (S, A); got {np.shape(pi_i)} and {np.shape(pi_j)}")
+    return float(_weights(rho, len(d)) @ d)
+
+
+def uniqueness(pi, references, rho=None) -> float:
+    r"""Eq. (15): :math:`U(\theta\mid\Theta_{ref}) = \min_j \bar D^\rho_{TV}(\theta, \theta_j)`."""
+    references = list(references)
+    if not references:
+        raise ValueError("uniqueness needs at least one reference policy; the reference set is empty")
+    return min(policy_distance(pi, ref, rho) for ref in references)
+
+
+def visitation_distribution(mdp: FiniteMDP, pi, mu0, horizon: int) -> np.ndarray:
+    r""":math:`\rho_\theta(s) = \frac1T\sum_{t=0}^{T-1}\Pr(s_t = s)` — the state distribution of Theorem 4.3; shape (S,)."""
+    if isinstance(horizon, bool) or not isinstance(horizon, numbers.Integral) or horizon < 1:
+        raise ValueError(f"horizon must be a positive integer; got {horizon!r}")
+    P_pi = np.einsum("sa,sat->st", mdp.check_policy(pi), mdp.P)
+    d = np.asarray(mu0, dtype=float)
+    if d.shape != (mdp.n_states,):
+        raise ValueError(f"mu0 must have shape ({mdp.n_states},); got {d.shape}")
+    total = np.zeros(mdp.n_states)
+    for _ in range(int(horizon)):
+        total += d
+        d = d @ P_pi
+    return total / horizon
+
+
+def trajectory_distance(states, pi, pi_ref) -> np.ndarray:
+    r"""Theorem 4.3's estimate :math:`\frac1T\sum_{t<T} D_{TV}(\pi(s_t), \pi_{ref}(s_t))` from visited states.
+
+    ``states`` (..., T) are the first T states of trajectories generated by ``pi``; the
+    result (...) has expectation :math:`\bar D^{\rho_\theta}_{TV}` with :math:`\rho_\theta` from
+    :func:`visitation_distribution`, since :math:`\mathbb E\,\frac1T\sum_t f(s_t) = \sum_s \rho_\theta(s) f(s)`.
+    """
+    per_state = tv_distance(pi, pi_ref)
+    if per_state.ndim != 1:
+        raise ValueError(f"policies must have shape (S, A); got {np.shape(pi)} and {np.shape(pi_ref)}")
+    states = np.asarray(states)
+    if not np.issubdtype(states.dtype, np.integer) or states.ndim < 1:
+        raise ValueError("states must be an integer array with a last axis of time steps")
+    if states.min() < 0 or states.max() >= len(per_state):
+        raise ValueError(f"states must be in 0..{len(per_state) - 1}")
+    return per_state[states].mean(axis=-1)

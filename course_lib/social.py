@@ -1,0 +1,223 @@
+r"""Three ways to stay unique while solving a task: WSR, TNB and IPD (talk section 4, eqs. 16-24).
+
+The talk {cite}`sun2019social` casts "be different from the reference policies" as the
+constraint of
+
+.. math:: \max_\theta f(\theta) = \mathbb E[g_{task}] \quad\text{s.t.}\quad g(\theta) = g_{int} - g_0 \ge 0,
+
+and reads three methods as three classical ways of handling it:
+
+* **WSR** (weighted sum of rewards) as a penalty method, eq. (16): :func:`wsr_direction`
+  is the direction WSR follows, :math:`\nabla f + \frac{1-\alpha}{\alpha}\nabla g` (always pushing
+  away, feasible or not), :func:`penalty_direction` the exact gradient of (16);
+* **TNB** (task-novelty bisector) as a feasible-direction method: :func:`feasible_direction_lp`
+  solves the LP (22) with :func:`scipy.optimize.linprog`; :func:`tnb_direction` is the
+  bisector rule (23), as printed and corrected (the printed rule violates (18) when the two
+  gradients make an obtuse angle — see the chapter);
+* **IPD** (interior policy differentiation) as an interior-point method: the barrier
+  objective (24), :func:`barrier_direction`, and the realisation the talk proposes —
+  never let the learner *experience* the infeasible region, which for a deterministic
+  toy is :func:`interior_step`: a task-gradient step, shortened until it stays feasible.
+
+:class:`BanditToy` is the two-parameter problem on which the chapter draws all of them.
+"""
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+from scipy.optimize import linprog
+
+from .diversity import tv_distance
+
+__all__ = ["wsr_direction", "penalty_direction", "tnb_direction", "feasible_direction_lp", "barrier_direction",
+           "interior_step", "BanditToy", "ascend"]
+
+
+def _grads(grad_f, grad_g):
+    u, v = np.asarray(grad_f, dtype=float), np.asarray(grad_g, dtype=float)
+    if u.ndim != 1 or u.shape != v.shape:
+        raise ValueError(f"grad_f and grad_g must be vectors of the same length; got shapes {u.shape} and {v.shape}")
+    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
+        raise ValueError("gradients must be finite")
+    return u, v
+
+
+def _check_alpha(alpha):
+    if not isinstance(alpha, numbers.Real) or not 0 < alpha <= 1:
+        raise ValueError(f"alpha must lie in (0, 1]; got {alpha!r}")
+    return (1.0 - alpha) / alpha
+
+
+def wsr_direction(grad_f, grad_g, alpha: float) -> np.ndarray:
+    r"""WSR's update direction :math:`\nabla f + \frac{1-\alpha}{\alpha}\nabla g` (the approximation of (16))."""
+    u, v = _grads(grad_f, grad_g)
+    return u + _check_alpha(alpha) * v
+
+
+def penalty_direction(grad_f, grad_g, g_value: float, alpha: float) -> np.ndarray:
+    r"""Gradient of the penalty objective (16), :math:`f + \frac{1-\alpha}{\alpha}\min\{g, 0\}`."""
+    u, v = _grads(grad_f, grad_g)
+    return u + _check_alpha(alpha) * v * (g_value < 0)
+
+
+def tnb_direction(grad_f, grad_g, *, as_printed: bool = False) -> np.ndarray:
+    r"""The bisector rule (23).
+
+    ``as_printed=True`` follows the talk: for :math:`\cos(\nabla f, \nabla g) \le 0` it returns
+    :math:`\nabla f + \frac{|\nabla f|}{|\nabla g|}\cos(\nabla f,\nabla g)\,\nabla g`, whose inner
+    product with :math:`\nabla g` is :math:`2|\nabla f||\nabla g|\cos \le 0` — it breaks (18).
+    The default (corrected) rule uses the second branch for every angle,
+    :math:`\nabla f + \frac{|\nabla f|}{|\nabla g|}\nabla g = |\nabla f|(\hat u + \hat v)`, the bisector
+    proper, for which both inner products equal :math:`|\cdot||\nabla f|(1 + \cos) > 0` unless the
+    gradients are exactly opposite.
+    """
+    u, v = _grads(grad_f, grad_g)
+    nu, nv = np.linalg.norm(u), np.linalg.norm(v)
+    if nu == 0 or nv == 0:
+        raise ValueError("the bisector needs two non-zero gradients")
+    cos = u @ v / (nu * nv)
+    if as_printed and cos <= 0:
+        return u + nu / nv * cos * v
+    return u + nu / nv * v
+
+
+def feasible_direction_lp(grad_f, grad_g, active: bool = True):
+    r"""Solve the LP (22): maximise :math:`\eta` s.t. :math:`\nabla f^T p \ge \eta`, (if ``active``) :math:`\nabla g^T p \ge \eta`, :math:`-1 \le p_j \le 1`, :math:`\eta \ge 0`.
+
+    Returns ``(eta, p)``.  :math:`\eta^* > 0` certifies a direction satisfying (18) strictly
+    (the LP states the strict inequalities of (21) as non-strict ones; they hold strictly
+    exactly when the optimum is positive).
+    """
+    u, v = _grads(grad_f, grad_g)
+    n = len(u)
+    rows = [np.append(-u, 1.0)] + ([np.append(-v, 1.0)] if active else [])
+    res = linprog(c=np.append(np.zeros(n), -1.0), A_ub=np.array(rows), b_ub=np.zeros(len(rows)),
+                  bounds=[(-1, 1)] * n + [(0, None)], method="highs")
+    if res.status != 0:
+        raise RuntimeError(f"linprog failed on (22): {res.message}")
+    return float(res.x[-1]), res.x[:-1]
+
+
+def barrier_direction(grad_f, grad_g, g_value: float, alpha: float) -> np.ndarray:
+    r"""Gradient of the barrier objective (24) in the simplified form :math:`f + \alpha\log g`; needs :math:`g > 0`."""
+    u, v = _grads(grad_f, grad_g)
+    if not g_value > 0:
+        raise ValueError(f"the log barrier is defined only inside the feasible region (g > 0); got g = {g_value}")
+    if not alpha > 0:
+        raise ValueError(f"alpha must be positive; got {alpha}")
+    return u + alpha / g_value * v
+
+
+class BanditToy:
+    r"""A two-parameter problem on which the feasible region and every method's path can be drawn.
+
+    A three-armed bandit with rewards ``rewards`` and policy
+    :math:`\pi_\theta = \operatorname{softmax}(\theta_1, \theta_2, 0)`.  The task is
+    :math:`f(\theta) = \pi_\theta^T r - \tfrac{\lambda}{2}\|\theta\|^2` (the weight decay
+    :math:`\lambda` keeps the optimum at finite :math:`\theta`; a linear objective on the simplex
+    would put it at infinity); the reference policy is ``reference``
+    (by default softmax(4, 0, 0): almost always arm 0, the best arm) and the constraint
+    asks for distance at least ``r0`` from it, :math:`g(\theta) = D_{TV}(\pi_\theta, \pi_{ref}) - r_0`.
+    Gradients are exact: :math:`\partial\pi/\partial\theta = (\operatorname{diag}\pi - \pi\pi^T)_{:, :2}` and
+    :math:`\nabla D_{TV} = \tfrac12 J^T\operatorname{sign}(\pi - \pi_{ref})`.
+    """
+
+    def __init__(self, rewards=(1.0, 0.8, 0.0), reference_logits=(4.0, 0.0, 0.0), r0: float = 0.5,
+                 weight_decay: float = 0.01):
+        self.rewards = np.asarray(rewards, dtype=float)
+        if self.rewards.shape != (3,):
+            raise ValueError(f"rewards must have 3 entries; got shape {self.rewards.shape}")
+        self.reference = self._softmax(np.asarray(reference_logits, dtype=float))
+        if not 0 < r0 < 1:
+            raise ValueError(f"r0 must lie in (0, 1); got {r0}")
+        self.r0 = float(r0)
+        if not weight_decay >= 0:
+            raise ValueError(f"weight_decay must be >= 0; got {weight_decay}")
+        self.weight_decay = float(weight_decay)
+
+    @staticmethod
+    def _softmax(z):
+        e = np.exp(z - z.max(axis=-1, keepdims=True))
+        return e / e.sum(axis=-1, keepdims=True)
+
+    def policy(self, theta) -> np.ndarray:
+        """Action probabilities, shape (..., 3) for ``theta`` of shape (..., 2)."""
+        theta = np.asarray(theta, dtype=float)
+        return self._softmax(np.concatenate([theta, np.zeros(theta.shape[:-1] + (1,))], axis=-1))
+
+    def f(self, theta):
+        theta = np.asarray(theta, dtype=float)
+        return self.policy(theta) @ self.rewards - 0.5 * self.weight_decay * (theta ** 2).sum(axis=-1)
+
+    def g(self, theta):
+        return tv_distance(self.policy(theta), self.reference) - self.r0
+
+    def _jacobian(self, theta):
+        p = self.policy(theta)
+        return (np.diag(p) - np.outer(p, p))[:, :2]
+
+    def grad_f(self, theta) -> np.ndarray:
+        return self._jacobian(theta).T @ self.rewards - self.weight_decay * np.asarray(theta, dtype=float)
+
+    def grad_g(self, theta) -> np.ndarray:
+        return 0.5 * self._jacobian(theta).T @ np.sign(self.policy(theta) - self.reference)
+
+
+def interior_step(problem: BanditToy, theta, lr: float, alpha: float, max_halvings: int = 40) -> np.ndarray:
+    r"""One interior-point step on the toy: the barrier gradient (24), halved until the new point is strictly feasible.
+
+    The talk's IPD never lets a learner collect experience outside the feasible region
+    (reference policies end its episodes there); on a deterministic toy the same idea is the
+    classical interior-point iteration — a barrier whose weight goes to 0, with steps that
+    never cross the boundary.  Raises if ``theta`` is not strictly feasible.
+    """
+    theta = np.asarray(theta, dtype=float)
+    gv = float(problem.g(theta))
+    if not gv > 0:
+        raise ValueError("interior_step must start strictly inside the feasible region (g > 0)")
+    step = lr * barrier_direction(problem.grad_f(theta), problem.grad_g(theta), gv, alpha)
+    for _ in range(max_halvings):
+        if problem.g(theta + step) > 0:
+            return theta + step
+        step = step / 2
+    return theta
+
+
+def ascend(problem: BanditToy, method: str, theta0, n_steps: int = 400, lr: float = 2.0, alpha: float = 0.5,
+           decay: float = 0.98, active_tol: float = 0.02):
+    r"""The path of one method on ``problem``, shape (n_steps + 1, 2).
+
+    ``method`` is one of ``"task"`` (plain gradient ascent on f), ``"wsr"`` (fixed ``alpha``),
+    ``"penalty"`` (the exact (16)), ``"tnb"`` (corrected bisector) or ``"lp"`` (the direction of
+    (22), scaled by the task gradient's norm) — both used when the constraint is
+    :math:`\epsilon`-active, :math:`g <` ``active_tol``, the usual reading of "if g = 0" in
+    feasible-direction methods, and the task gradient otherwise — ``"barrier"`` (eq. 24 with a
+    fixed ``alpha``) or ``"ipd"`` (:func:`interior_step`, the barrier with
+    :math:`\alpha_k = \alpha\,\text{decay}^k \to 0`, never leaving the feasible region).
+    """
+    methods = ("task", "wsr", "penalty", "tnb", "lp", "barrier", "ipd")
+    if method not in methods:
+        raise ValueError(f"method must be one of {methods}; got {method!r}")
+    theta = np.array(theta0, dtype=float)
+    path = [theta.copy()]
+    for k in range(n_steps):
+        u, v, gv = problem.grad_f(theta), problem.grad_g(theta), float(problem.g(theta))
+        if method == "ipd":
+            theta = interior_step(problem, theta, lr, alpha=alpha * decay ** k)
+        else:
+            if method == "task":
+                d = u
+            elif method == "wsr":
+                d = wsr_direction(u, v, alpha)
+            elif method == "penalty":
+                d = penalty_direction(u, v, gv, alpha)
+            elif method == "tnb":
+                d = tnb_direction(u, v) if gv < 0.02 else u
+            elif method == "lp":
+                d = feasible_direction_lp(u, v, active=gv < 0.02)[1] * np.linalg.norm(u) if gv < 0.02 else u
+            else:
+                d = barrier_direction(u, v, max(gv, 1e-12), alpha)
+            theta = theta + lr * d
+        path.append(theta.copy())
+    return np.array(path)

@@ -1,0 +1,109 @@
+r"""The uniqueness-versus-performance experiment of the talk's section 4, small and full scale.
+
+Reference policies are trained by plain PPO; then new policies by PPO, WSR, TNB and IPD
+(:func:`course_lib.ppo.train_ppo`), each from several independent seeds.  Each new policy
+is scored on its own trajectories (so the state distribution is its :math:`\rho_\theta`,
+Theorem 4.3):
+
+* **performance** — mean task return of ``n_eval`` episodes;
+* **uniqueness** — eq. (15) with the per-state distance of :func:`course_lib.ppo.intrinsic_reward`,
+  averaged over the visited states: the single-trajectory estimate of Theorem 4.3.
+
+Relative uniqueness divides by the mean uniqueness of the PPO policies, as the talk does.
+
+Full scale (not run in CI; needs ``pip install "gymnasium[mujoco]"``)::
+
+    python -m course_lib.social_experiment --env Hopper-v5 --iters 500 --seeds 5 --refs 5 --steps 1000
+
+runs the same code on a MuJoCo task through :class:`course_lib.ppo.GymVectorBatch`, with a
+``tqdm`` progress bar, and writes ``social_<env>.npz``.  (This PPO has no observation
+normalisation or learning-rate schedule; expect weaker returns than tuned baselines.)
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+from .ppo import PointRoutesBatch, collect, intrinsic_reward, train_ppo
+from .rng import spawn_seeds
+
+__all__ = ["DEFAULT_METHODS", "evaluate", "uniqueness_experiment", "main"]
+
+DEFAULT_METHODS = (("PPO", "ppo", {}), ("WSR", "wsr", {"alpha": 0.95}), ("TNB", "tnb", {}), ("IPD", "ipd", {"r0": 0.5}))
+"""(label, method, keyword arguments) of the compared learners."""
+
+
+def evaluate(policy, references, batch_env, max_steps: int, rng, metric_std: float = 0.3):
+    """(mean task return, uniqueness) of ``policy`` on its own stochastic episodes."""
+    ro = collect(policy, batch_env, max_steps, rng)
+    obs = ro.obs.reshape(-1, ro.obs.shape[-1])[ro.alive.reshape(-1)]
+    return float(ro.episode_returns().mean()), float(intrinsic_reward(policy, references, obs, metric_std).mean())
+
+
+def uniqueness_experiment(*, n_refs: int = 1, n_seeds: int = 4, n_iters: int = 80, methods=DEFAULT_METHODS,
+                          max_steps: int = 30, n_eval: int = 32, make_env=None, rng=None, progress: bool = False):
+    """Run the comparison; returns a dict of arrays (methods x seeds) and the policies.
+
+    ``make_env(n)`` builds a batched environment of ``n`` copies (default
+    :class:`~course_lib.ppo.PointRoutesBatch`).  Seeds: references and every (method, seed)
+    get their own stream from ``SeedSequence.spawn``; method ``m`` and seed ``i`` share
+    the stream of seed ``i`` so that methods are compared on equal footing.
+    """
+    make_env = make_env or PointRoutesBatch
+    seeds = spawn_seeds(rng, n_refs + n_seeds + 1)
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=(n_refs + n_seeds * len(methods)) * n_iters, desc="PPO iterations")
+    refs = [train_ppo(n_iters, max_steps=max_steps, batch_env=make_env(32), rng=s, progress=bar).policy
+            for s in seeds[:n_refs]]
+    eval_rng = np.random.default_rng(seeds[-1])
+    perf = np.zeros((len(methods), n_seeds))
+    uniq = np.zeros((len(methods), n_seeds))
+    policies = {}
+    for m, (label, method, kw) in enumerate(methods):
+        for i, s in enumerate(seeds[n_refs:n_refs + n_seeds]):
+            res = train_ppo(n_iters, method=method, references=refs, max_steps=max_steps,
+                            batch_env=make_env(32), rng=s, progress=bar, **kw)
+            policies[label, i] = res.policy
+            perf[m, i], uniq[m, i] = evaluate(res.policy, refs, make_env(n_eval), max_steps, eval_rng)
+    if bar is not None:
+        bar.close()
+    return {"labels": [lab for lab, _, _ in methods], "performance": perf, "uniqueness": uniq,
+            "relative_uniqueness": uniq / uniq[0].mean(), "references": refs, "policies": policies}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--env", default="PointRoutes", help="PointRoutes, or a Gymnasium id such as Hopper-v5")
+    parser.add_argument("--iters", type=int, default=80)
+    parser.add_argument("--seeds", type=int, default=4)
+    parser.add_argument("--refs", type=int, default=1)
+    parser.add_argument("--steps", type=int, default=30, help="episode length")
+    parser.add_argument("--seed", type=int, default=20261212)
+    args = parser.parse_args(argv)
+    if args.env == "PointRoutes":
+        make_env = PointRoutesBatch
+    else:
+        from .ppo import GymVectorBatch
+        try:
+            make_env = lambda n: GymVectorBatch(args.env, min(n, 8))          # noqa: E731
+            make_env(1)
+        except Exception as exc:                                             # missing mujoco, unknown id, ...
+            print(f"cannot make {args.env!r}: {exc}\n(for MuJoCo tasks: pip install 'gymnasium[mujoco]')",
+                  file=sys.stderr)
+            return 2
+    out = uniqueness_experiment(n_refs=args.refs, n_seeds=args.seeds, n_iters=args.iters, max_steps=args.steps,
+                                make_env=make_env, rng=args.seed, progress=True)
+    path = f"social_{args.env}.npz"
+    np.savez_compressed(path, labels=out["labels"], performance=out["performance"], uniqueness=out["uniqueness"])
+    for lab, p, u in zip(out["labels"], out["performance"], out["relative_uniqueness"]):
+        print(f"{lab:>4}: return {p.mean():8.2f}   relative uniqueness {u.mean():.2f}")
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,154 @@
+import numpy as np
+import pytest
+
+from course_lib import ppo
+from course_lib.gradcheck import numerical_gradient as numerical_grad
+from course_lib.nn import MLP, Adam
+
+
+
+
+def test_mlp_backward_matches_finite_differences():
+    rng = np.random.default_rng(0)
+    net = MLP(3, 5, 2, rng=rng)
+    x, target = rng.standard_normal((7, 3)), rng.standard_normal((7, 2))
+
+    def loss(vector):
+        net.set_flat(vector)
+        return 0.5 * ((net(x) - target) ** 2).sum()
+
+    theta = net.flat()
+    fd = numerical_grad(loss, theta)
+    net.set_flat(theta)
+    y, h = net.forward(x)
+    g = net.backward(x, h, y - target)
+    np.testing.assert_allclose(np.concatenate([g[k].ravel() for k in MLP.names]), fd, rtol=1e-6, atol=1e-8)
+
+
+def test_surrogate_gradient_matches_finite_differences_clipped_and_not():
+    rng = np.random.default_rng(1)
+    pol = ppo.GaussianPolicy(2, 2, 6, rng=rng)
+    pol.net.params["W2"] = rng.standard_normal(pol.net.params["W2"].shape)     # make the outputs non-trivial
+    obs, act, adv = rng.standard_normal((50, 2)), rng.standard_normal((50, 2)), rng.standard_normal(50)
+    logp_old = pol.log_prob(obs, act) + rng.normal(0, 0.3, 50)                 # ratios on both sides of the clip
+    ratio = np.exp(pol.log_prob(obs, act) - logp_old)
+    assert np.any(ratio > 1.2) and np.any(ratio < 0.8) and np.any(np.abs(ratio - 1) < 0.2)
+    names = MLP.names + ("log_std",)
+
+    def value(vector):
+        pol.net.set_flat(vector[:-2])
+        pol.log_std = vector[-2:]
+        return ppo.surrogate_grads(pol, obs, act, logp_old, adv, 0.2)[0]
+
+    theta = np.concatenate([pol.net.flat(), pol.log_std])
+    fd = numerical_grad(value, theta)
+    value(theta)
+    _, g = ppo.surrogate_grads(pol, obs, act, logp_old, adv, 0.2)
+    np.testing.assert_allclose(np.concatenate([g[k].ravel() for k in names]), fd, rtol=1e-5, atol=1e-8)
+
+
+def test_value_gradient_matches_finite_differences():
+    rng = np.random.default_rng(2)
+    critic = MLP(2, 4, 1, rng=rng)
+    obs, ret = rng.standard_normal((20, 2)), rng.standard_normal(20)
+
+    def loss(vector):
+        critic.set_flat(vector)
+        return ppo.value_grads(critic, obs, ret)[0]
+
+    theta = critic.flat()
+    fd = numerical_grad(loss, theta)
+    critic.set_flat(theta)
+    g = ppo.value_grads(critic, obs, ret)[1]
+    np.testing.assert_allclose(np.concatenate([g[k].ravel() for k in MLP.names]), fd, rtol=1e-6, atol=1e-9)
+
+
+def test_gae_with_lambda_one_is_the_discounted_return_minus_value():
+    rng = np.random.default_rng(3)
+    T, N, gamma = 6, 3, 0.9
+    r, v = rng.standard_normal((T, N)), rng.standard_normal((T, N))
+    ended = np.zeros((T, N), dtype=bool)
+    ended[3, 1] = True                                     # run 1 ends at step 3
+    alive = np.ones((T, N), dtype=bool)
+    alive[4:, 1] = False
+    last = rng.standard_normal(N)
+    adv, ret = ppo.gae(r, v, last, alive, ended, gamma, 1.0)
+    g0 = sum(gamma ** t * r[t, 0] for t in range(T)) + gamma ** T * last[0]
+    assert adv[0, 0] == pytest.approx(g0 - v[0, 0])
+    g1 = sum(gamma ** t * r[t, 1] for t in range(4))
+    assert adv[0, 1] == pytest.approx(g1 - v[0, 1])
+    assert np.all(adv[4:, 1] == 0)
+    adv0, _ = ppo.gae(r, v, last, alive, ended, gamma, 0.0)     # lambda = 0: the one-step TD error
+    assert adv0[2, 2] == pytest.approx(r[2, 2] + gamma * v[3, 2] - v[2, 2])
+
+
+def test_adam_minimises_a_quadratic():
+    p = {"x": np.array([3.0, -2.0])}
+    opt = Adam(lr=0.1)
+    for _ in range(500):
+        opt.step(p, {"x": 2 * p["x"]})
+    assert np.abs(p["x"]).max() < 1e-2
+
+
+def test_ppo_learns_point_routes_and_is_reproducible():
+    a = ppo.train_ppo(40, rng=5)
+    b = ppo.train_ppo(40, rng=5)
+    np.testing.assert_array_equal(a.returns, b.returns)
+    assert a.returns[-5:].mean() > 2.9 and a.returns[0] < 1.0        # the maximum is about 3.1 (2.06 progress + 1)
+
+
+def test_ipd_episodes_end_where_the_constraint_fails():
+    ref = ppo.train_ppo(30, rng=6).policy
+    ro = ppo.collect(ref, ppo.PointRoutesBatch(8), 30, np.random.default_rng(0), references=[ref], r0=0.5)
+    assert np.all(ro.ended[0]) and not ro.alive[1:].any()             # the reference itself is never unique
+
+
+def test_bad_inputs():
+    with pytest.raises(ValueError, match="method"):
+        ppo.train_ppo(1, method="trpo")
+    with pytest.raises(ValueError, match="reference"):
+        ppo.train_ppo(1, method="ipd")
+    with pytest.raises(ValueError, match="n_iters"):
+        ppo.train_ppo(0)
+    with pytest.raises(ValueError, match=r"shape \(N, 3\)"):
+        MLP(3, 4, 1)(np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="positive integer"):
+        MLP(0, 4, 1)
+    with pytest.raises(ValueError, match="lr"):
+        Adam(lr=0.0)
+
+
+class NaNRewards(ppo.PointRoutesBatch):
+    def step(self, a):
+        x, r, arrived = super().step(a)
+        return x, r * np.nan, arrived
+
+
+def test_divergence_is_reported():
+    with pytest.raises(FloatingPointError, match="diverged at iteration 0"):
+        ppo.train_ppo(3, batch_env=NaNRewards(8), rng=0)
+
+
+def test_gym_vector_batch_runs_the_same_ppo():
+    # the full-scale path (MuJoCo) goes through GymVectorBatch; Pendulum-v1 needs no extra package
+    env = ppo.GymVectorBatch("Pendulum-v1", 2)
+    res = ppo.train_ppo(2, batch_env=env, max_steps=20, minibatch=20, epochs=1, rng=0)
+    assert res.policy.net.n_in == 3 and res.returns.shape == (2,)
+    ro = ppo.collect(res.policy, env, 5, np.random.default_rng(0))
+    assert ro.obs.shape == (5, 2, 3) and ro.act.shape == (5, 2, 1)
+
+
+def test_experiment_command_reports_a_missing_environment(capsys):
+    from course_lib.social_experiment import main
+    assert main(["--env", "NoSuchEnv-v0"]) == 2
+    assert "cannot make 'NoSuchEnv-v0'" in capsys.readouterr().err
+
+
+def test_experiment_is_reproducible_and_normalised():
+    from course_lib.social_experiment import uniqueness_experiment
+    methods = (("PPO", "ppo", {}), ("IPD", "ipd", {"r0": 0.5}))
+    a = uniqueness_experiment(n_seeds=2, n_iters=3, methods=methods, rng=1)
+    b = uniqueness_experiment(n_seeds=2, n_iters=3, methods=methods, rng=1)
+    np.testing.assert_array_equal(a["performance"], b["performance"])
+    np.testing.assert_array_equal(a["uniqueness"], b["uniqueness"])
+    assert a["relative_uniqueness"][0].mean() == pytest.approx(1.0)
