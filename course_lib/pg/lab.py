@@ -14,7 +14,7 @@ import numpy as np
 from ..mdp import FiniteMDP
 from ..policies import SoftmaxPolicy
 
-__all__ = ["chain_mdp", "lab_problems", "ADVANCE", "REST"]
+__all__ = ["chain_mdp", "corridor_mdp", "lab_problems", "ADVANCE", "REST"]
 
 ADVANCE, REST = 0, 1
 
@@ -39,3 +39,23 @@ def lab_problems():
     full = SoftmaxPolicy(np.eye(4), 2)
     aliased = SoftmaxPolicy(np.eye(3), 2, obs_of=np.array([0, 1, 1, 2]))
     return mdp, full, aliased
+
+
+def corridor_mdp(n: int = 5, *, step_cost: float = 0.0, goal_reward: float = 1.0, gamma: float = 0.9) -> FiniteMDP:
+    """A deterministic episodic corridor: cells 0..n-2, actions left/right, and an absorbing goal n-1.
+
+    Moving right from cell n-2 reaches the goal and pays ``goal_reward``; every other move
+    pays ``-step_cost``; left from cell 0 stays put.  The goal absorbs with reward 0, so the
+    discounted value of the MDP is the episodic return.  Used by VAPS, whose trace needs
+    episodes.
+    """
+    if n < 2:
+        raise ValueError(f"n must be >= 2 states; got {n}")
+    P, R = np.zeros((n, 2, n)), np.full((n, 2), -float(step_cost))
+    for s in range(n - 1):
+        P[s, 0, max(s - 1, 0)] = 1.0
+        P[s, 1, s + 1] = 1.0
+    R[n - 2, 1] = goal_reward
+    P[n - 1, :, n - 1] = 1.0
+    R[n - 1] = 0.0
+    return FiniteMDP(P, R, gamma, state_names=[f"c{s}" for s in range(n - 1)] + ["goal"], action_names=["left", "right"])

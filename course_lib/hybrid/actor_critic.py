@@ -1,0 +1,123 @@
+r"""Two actor-critics: Kimura & Kobayashi's traced actor (3.26)-(3.30) and Konda & Tsitsiklis' (3.31)-(3.36).
+
+**Kimura's traced actor.**  A TD(0) critic :math:`\tilde V` over observations supplies
+
+.. math:: \delta_t = r_t + \gamma\tilde V(y_{t+1}) - \tilde V(y_t) \qquad (3.26)
+
+to an actor with eligibility traces :math:`e(t) = \nabla\ln\pi(a_t|y_t)` (3.27),
+:math:`D(t) = e(t) + \beta D(t-1)` (3.28), :math:`W \leftarrow W + \alpha_p\,\delta_t D(t)`
+(3.29)-(3.30); the critic moves :math:`\tilde V(y_t) \mathrel{+}= \alpha_v\delta_t`.  The
+thesis says that with :math:`\gamma = \beta` and the critic replaced by a fixed baseline
+:math:`b` "the two algorithms are identical" to Kimura's policy gradient (3.8).  Exactly:
+then :math:`\delta_t = r_t - (1-\gamma)b`, so the step is
+:math:`\alpha_p(r_t - (1-\gamma)b)D(t)`, which is (3.8)'s :math:`\alpha(1-\gamma)(r_t - b')D(t)` with
+:math:`\alpha = \alpha_p/(1-\gamma)` and :math:`b' = (1-\gamma)b` — identical up to that change of
+constants (:func:`kimura_equivalent`).
+
+**Konda & Tsitsiklis.**  An average-reward actor-critic whose critic is linear in the
+actor's own features :math:`\phi_\theta = \psi_\theta = \nabla\ln\pi` (the compatible features
+of (3.24)) — the "projection" the actor needs.  With rewards (to maximise) instead of
+costs:
+
+.. math::
+    \hat\eta_{k+1} = \hat\eta_k + \gamma_k(r_k - \hat\eta_k)                      \qquad (3.31)
+
+    d_k = r_k - \hat\eta_k + w_k^T\phi(X_{k+1}, U_{k+1}) - w_k^T\phi(X_k, U_k)      \qquad (3.33)
+
+    w_{k+1} = w_k + \gamma_k d_k Z_k                                                \qquad (3.32)
+
+with the trace :math:`Z_{k+1} = \lambda Z_k + \phi(X_{k+1}, U_{k+1})` (TD(λ), 3.35) or, for
+TD(1), :math:`Z_{k+1} = Z_k + \phi` reset to :math:`\phi` on visiting a recurrent state
+:math:`x^*` (3.34); and the actor
+
+.. math:: \theta_{k+1} = \theta_k + \beta_k\,\Gamma(w_k)\, w_k^T\phi(X_{k+1}, U_{k+1})\,\psi(X_{k+1}, U_{k+1}) \qquad (3.36)
+
+with :math:`\Gamma(w) = \min(1, C/\|w\|)` keeping the actor's steps bounded.
+
+=============  ============  ==========================================
+array          shape         meaning
+=============  ============  ==========================================
+``theta``      (R, K, A)     actor parameters of each run
+``V``          (R, n_obs)    Kimura's critic
+``w``, ``Z``   (R, K*A)      Konda's critic weights and trace
+=============  ============  ==========================================
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..pg._common import Recorder, Simulator, check_int, check_real, initial_theta
+
+__all__ = ["kimura_actor_critic", "kimura_equivalent", "konda_actor_critic"]
+
+
+def kimura_actor_critic(mdp, policy, *, alpha_p: float, alpha_v: float, gamma: float, beta: float, n_steps: int,
+                        n_runs: int = 1, V0=0.0, theta0=None, n_evals: int = 50, rng=None, mu0=None):
+    """Kimura's traced actor-critic (3.26)-(3.30), ``n_runs`` runs at once; ``alpha_v = 0`` freezes the critic at ``V0``."""
+    alpha_p = check_real("alpha_p", alpha_p, low=0.0, low_open=True)
+    alpha_v = check_real("alpha_v", alpha_v, low=0.0)
+    gamma = check_real("gamma", gamma, low=0.0, high=1.0, high_open=True)
+    beta = check_real("beta", beta, low=0.0, high=1.0, high_open=True)
+    n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
+    sim = Simulator(mdp, policy, n_runs, rng, mu0)
+    theta = initial_theta(policy, theta0, n_runs)
+    V = np.broadcast_to(np.asarray(V0, dtype=float), (n_runs, policy.n_obs)).copy()
+    D = np.zeros_like(theta)
+    runs = np.arange(n_runs)
+    rec = Recorder(mdp, policy, n_steps, n_evals, "Kimura's actor-critic")
+    for t in range(n_steps):
+        rec.record(t, theta)
+        obs, a = sim.act(theta)
+        D = policy.grad_log_prob(theta, obs, a) + beta * D                 # (3.27)-(3.28)
+        r = sim.step(a)
+        y_next = policy.obs_of[sim.s]
+        td = r + gamma * V[runs, y_next] - V[runs, obs]                    # (3.26)
+        theta = theta + alpha_p * td[:, None, None] * D                    # (3.29)-(3.30)
+        V[runs, obs] += alpha_v * td                                       # TD(0) critic
+    rec.record(n_steps, theta)
+    return rec.result(theta, V=V, D=D)
+
+
+def kimura_equivalent(alpha_p: float, gamma: float, b: float):
+    """``(alpha, baseline)`` for :func:`course_lib.pg.kimura.kimura` that reproduce the frozen-critic actor-critic."""
+    return alpha_p / (1.0 - gamma), (1.0 - gamma) * b
+
+
+def konda_actor_critic(mdp, policy, *, critic_rate: float, actor_rate: float, n_steps: int, lam=None,
+                       recurrent_state: int = 0, C: float = 10.0, n_runs: int = 1, theta0=None, n_evals: int = 50,
+                       rng=None, mu0=None):
+    """Konda & Tsitsiklis' actor-critic (3.31)-(3.36); ``lam=None`` is the TD(1) critic (3.34), else TD(lam) (3.35)."""
+    critic_rate = check_real("critic_rate", critic_rate, low=0.0, low_open=True)
+    actor_rate = check_real("actor_rate", actor_rate, low=0.0, low_open=True)
+    if lam is not None:
+        lam = check_real("lam", lam, low=0.0, high=1.0, high_open=True)
+    C = check_real("C", C, low=0.0, low_open=True)
+    n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
+    if not 0 <= recurrent_state < mdp.n_states:
+        raise ValueError(f"recurrent_state must be a state of the MDP (0..{mdp.n_states - 1}); got {recurrent_state}")
+    sim = Simulator(mdp, policy, n_runs, rng, mu0)
+    theta = initial_theta(policy, theta0, n_runs)
+    M = int(np.prod(policy.shape))
+    w, eta_hat = np.zeros((n_runs, M)), np.zeros(n_runs)
+    obs, a = sim.act(theta)
+    phi = policy.grad_log_prob(theta, obs, a).reshape(n_runs, M)
+    Z = phi.copy()
+    rec = Recorder(mdp, policy, n_steps, n_evals, "Konda's actor-critic")
+    for t in range(n_steps):
+        rec.record(t, theta)
+        r = sim.step(a)
+        obs_next, a_next = sim.act(theta)
+        phi_next = policy.grad_log_prob(theta, obs_next, a_next).reshape(n_runs, M)
+        d = r - eta_hat + (w * phi_next).sum(1) - (w * phi).sum(1)                           # (3.33)
+        eta_hat = eta_hat + critic_rate * (r - eta_hat)                                        # (3.31)
+        w = w + critic_rate * d[:, None] * Z                                                   # (3.32)
+        if lam is None:                                                                        # (3.34)
+            Z = np.where((sim.s == recurrent_state)[:, None], phi_next, Z + phi_next)
+        else:                                                                                  # (3.35)
+            Z = lam * Z + phi_next
+        gain = np.minimum(1.0, C / np.maximum(np.linalg.norm(w, axis=1), 1e-300))           # Gamma(w)
+        q_hat = (w * phi_next).sum(1)
+        theta = theta + actor_rate * (gain * q_hat)[:, None, None] * phi_next.reshape(theta.shape)   # (3.36)
+        a, phi = a_next, phi_next
+    rec.record(n_steps, theta)
+    return rec.result(theta, w=w, eta_hat=eta_hat)

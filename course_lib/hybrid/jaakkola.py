@@ -1,0 +1,126 @@
+r"""Jaakkola, Singh & Jordan's Monte-Carlo policy improvement for POMDPs, eqs. (3.16)-(3.17).
+
+The policy is a table of action probabilities per *observation*, :math:`\pi(a|m)`.  Its
+values are average-reward (differential) action values on observations,
+
+.. math:: Q(m, a) = \mathbb E\Big[\sum_{k\ge0}(r_{t+k+1} - \eta) \,\Big|\, m_t = m, a_t = a\Big],\qquad
+          V(m) = \sum_a\pi(a|m)Q(m,a),
+
+and the policy improves while some observation has an action better than average,
+
+.. math:: \max_a[Q(m,a) - V(m)] > 0 \qquad (3.16)
+
+by :math:`\pi(a|m) \leftarrow \pi(a|m) + \epsilon[Q(m,a) - V(m)]` (3.17).  As printed, (3.17)
+does not keep :math:`\pi(\cdot|m)` a distribution (:math:`\sum_a[Q - V]` need not be 0, and
+probabilities can go negative), so the step here is followed by the Euclidean projection
+onto the simplex (:func:`project_simplex`).  Because :math:`\partial\eta/\partial\pi(a|m) = d(m)Q(m,a)`
+(the policy-gradient theorem on observations), (3.17) is a projected gradient step with
+the state weighting :math:`d(m)` dropped: for small :math:`\epsilon` it cannot decrease
+:math:`\eta`, and it stops where no observation has a positive advantage — a local maximum.
+
+:func:`observation_q` computes :math:`Q(m, a)` exactly from the model (the stationary
+:math:`d(s|m)` averages the hidden states sharing an observation); :func:`mc_observation_q`
+estimates it from one long batched simulation, with the average reward replaced by its
+running estimate, as the thesis describes.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..mdp import FiniteMDP, _inverse_cdf
+from ..pg._common import check_int, check_real
+from ..rng import as_generator
+
+__all__ = ["project_simplex", "observation_q", "mc_observation_q", "jaakkola"]
+
+
+def project_simplex(v) -> np.ndarray:
+    """Euclidean projection of each row of ``v`` (..., A) onto the probability simplex."""
+    v = np.asarray(v, dtype=float)
+    u = -np.sort(-v, axis=-1)
+    css = np.cumsum(u, axis=-1) - 1.0
+    k = np.arange(1, v.shape[-1] + 1)
+    rho = (u - css / k > 0).sum(axis=-1, keepdims=True)
+    tau = np.take_along_axis(css, rho - 1, axis=-1) / rho
+    return np.maximum(v - tau, 0.0)
+
+
+def _check_policy(pi, n_obs, n_actions):
+    pi = np.asarray(pi, dtype=float)
+    if pi.shape != (n_obs, n_actions):
+        raise ValueError(f"pi must have shape (n_obs, A) = {(n_obs, n_actions)}; got {pi.shape}")
+    if np.any(pi < -1e-12) or np.max(np.abs(pi.sum(1) - 1)) > 1e-9:
+        raise ValueError("pi must hold a probability distribution over actions for every observation")
+    return pi
+
+
+def observation_q(mdp: FiniteMDP, obs_of, pi):
+    """Exact ``(Q, V, eta, d_obs)`` on observations: Q (n_obs, A), V and d_obs (n_obs,)."""
+    obs_of = np.asarray(obs_of)
+    n_obs = obs_of.max() + 1
+    pi = _check_policy(pi, n_obs, mdp.n_actions)
+    pi_s = pi[obs_of]
+    P_pi, r_pi = mdp.transition_matrix(pi_s), mdp.reward_vector(pi_s)
+    d = mdp.stationary_distribution(pi_s)
+    eta = float(d @ r_pi)
+    S = mdp.n_states
+    h = np.linalg.solve(np.eye(S) - P_pi + np.outer(np.ones(S), d), r_pi - eta)
+    q_s = mdp.R - eta + mdp.P @ h
+    d_obs = np.bincount(obs_of, weights=d, minlength=n_obs)
+    Q = np.stack([np.bincount(obs_of, weights=d * q_s[:, a], minlength=n_obs) for a in range(mdp.n_actions)], 1)
+    Q = Q / np.maximum(d_obs, 1e-300)[:, None]
+    return Q, (pi * Q).sum(1), eta, d_obs
+
+
+def mc_observation_q(mdp: FiniteMDP, obs_of, pi, *, n_steps: int, horizon: int, n_runs: int = 32, rng=None):
+    """Monte-Carlo ``(Q, counts, eta_hat)``: truncated differential returns of ``horizon`` steps, ``n_runs`` paths."""
+    obs_of = np.asarray(obs_of)
+    n_obs = obs_of.max() + 1
+    pi = _check_policy(pi, n_obs, mdp.n_actions)
+    n_steps, horizon, n_runs = check_int("n_steps", n_steps), check_int("horizon", horizon), check_int("n_runs", n_runs)
+    if n_steps <= horizon:
+        raise ValueError(f"n_steps ({n_steps}) must exceed horizon ({horizon})")
+    g = as_generator(rng)
+    cum_P, cum_pi = np.cumsum(mdp.P, axis=2), np.cumsum(pi, axis=1)
+    s = g.integers(mdp.n_states, size=n_runs)
+    obs, acts, rew = [], [], []
+    for _ in range(n_steps):
+        m = obs_of[s]
+        a = _inverse_cdf(cum_pi[m], g.random(n_runs))
+        obs.append(m)
+        acts.append(a)
+        rew.append(mdp.R[s, a])
+        s = _inverse_cdf(cum_P[s, a], g.random(n_runs))
+    obs, acts, rew = np.array(obs), np.array(acts), np.array(rew)              # (T, R)
+    eta_hat = np.cumsum(rew, axis=0) / np.arange(1, n_steps + 1)[:, None]      # running average-reward estimate
+    c = np.concatenate([np.zeros((1, n_runs)), np.cumsum(rew, axis=0)])
+    T = n_steps - horizon
+    G = c[horizon:horizon + T] - c[:T] - horizon * eta_hat[T - 1]              # sum_{k<H} (r - eta_hat)
+    idx = (obs[:T] * mdp.n_actions + acts[:T]).reshape(-1)
+    counts = np.bincount(idx, minlength=n_obs * mdp.n_actions).reshape(n_obs, mdp.n_actions)
+    sums = np.bincount(idx, weights=G.reshape(-1), minlength=n_obs * mdp.n_actions).reshape(n_obs, mdp.n_actions)
+    return sums / np.maximum(counts, 1), counts, float(eta_hat[-1].mean())
+
+
+def jaakkola(mdp: FiniteMDP, obs_of, pi0, *, epsilon: float, n_iters: int, tol: float = 1e-6, estimate=None):
+    """Iterate (3.16)-(3.17) from ``pi0``; stops when max advantage <= ``tol`` (a local maximum).
+
+    ``estimate(pi) -> Q`` replaces the exact :func:`observation_q` (e.g. a Monte-Carlo
+    estimate).  Returns the list of policies and the exact :math:`\\eta` of each.
+    """
+    epsilon = check_real("epsilon", epsilon, low=0.0, low_open=True)
+    n_iters = check_int("n_iters", n_iters)
+    obs_of = np.asarray(obs_of)
+    pi = _check_policy(pi0, obs_of.max() + 1, mdp.n_actions).copy()
+    policies, etas = [pi.copy()], [observation_q(mdp, obs_of, pi)[2]]
+    for _ in range(n_iters):
+        Q = observation_q(mdp, obs_of, pi)[0] if estimate is None else estimate(pi)
+        adv = Q - (pi * Q).sum(1, keepdims=True)
+        # (3.16): an improving action exists only where it is not already taken with probability 1
+        room = np.where(pi < 1.0, adv, -np.inf)
+        if room.max() <= tol:
+            break
+        pi = project_simplex(pi + epsilon * adv)                               # (3.17), then projection
+        policies.append(pi.copy())
+        etas.append(observation_q(mdp, obs_of, pi)[2])
+    return policies, np.array(etas)

@@ -1,0 +1,180 @@
+r"""Baird & Moore's VAPS with the SARSA-policy error, eqs. (3.18)-(3.23).
+
+The weights :math:`w` are a Q-table and the policy is Boltzmann in them,
+:math:`\pi(a|s) \propto \exp(Q(s,a)/\tau)`, so one set of weights is both value function
+and policy.  Along an episode the trace collects the policy's score (3.18)-(3.19),
+
+.. math:: e_t = \sum_{i \le t}\nabla_w\ln\pi(u_i|s_i),
+
+and each transition :math:`(s_{t-1}, u_{t-1}, R_{t-1}, s_t)` contributes the error
+
+.. math::
+    \epsilon_{SARSA}(s_t) = \tfrac12\,\mathbb E^2\big[R_{t-1} + \gamma Q(s_t, u_t) - Q(s_{t-1}, u_{t-1})\big] \qquad (3.21)
+
+    \epsilon(s_t) = (1-\beta)\,\epsilon_{SARSA}(s_t) + \beta\,(b - \gamma^{t-1}R_{t-1})     \qquad (3.20)
+
+to the update :math:`\Delta w = -\alpha[\partial\epsilon/\partial w + \epsilon\, e_t]` (3.22)-(3.23).
+
+Two modelling choices, stated because the thesis leaves them open:
+
+* **"E²"** is the square of the *expected* TD error.  The agent knows its own policy, so
+  the expectation over :math:`u_t` is taken exactly, :math:`\bar\delta = R + \gamma\sum_{a'}\pi(a'|s_t)Q(s_t,a') - Q`;
+  with deterministic transitions (as here) :math:`\bar\delta` is then exact.  (Squaring a
+  *sampled* TD error would add its variance to the objective and move the minimiser away
+  from the Bellman solution — the double-sampling problem of residual gradients.)
+* **Discounting** :math:`\gamma^{t-1}` counts the first reward of an episode undiscounted, so
+  that with :math:`\beta = 1` the expected update is :math:`\alpha\nabla J` for
+  :math:`J = \mathbb E\sum_{k\ge0}\gamma^k R_k`, the MDP's discounted value from :math:`\mu_0`.
+
+With :math:`\beta = 0`, any Q satisfying the Bellman equation of its own Boltzmann policy
+makes every :math:`\bar\delta` vanish, hence :math:`\epsilon = 0` and :math:`\partial\epsilon = 0`:
+a fixed point.  With :math:`\beta = 1`, :math:`\partial\epsilon/\partial w = 0` and the update is
+REINFORCE with baseline :math:`b`.
+
+=============  ============  ======================================
+array          shape         meaning
+=============  ============  ======================================
+``Q``          (R, S, A)     weights of each run
+``E``          (R, S, A)     trace :math:`e_t`
+=============  ============  ======================================
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..mdp import FiniteMDP, _inverse_cdf
+from ..pg._common import check_int, check_real
+from ..rng import as_generator
+
+__all__ = ["boltzmann", "vaps_grad_terms", "vaps", "vaps_episode_updates", "sarsa_bellman_residual"]
+
+
+def boltzmann(Q, tau: float) -> np.ndarray:
+    """:math:`\\pi(a|s) \\propto e^{Q(s,a)/\\tau}` over the last axis."""
+    z = np.asarray(Q, dtype=float) / tau
+    z = z - z.max(axis=-1, keepdims=True)
+    e = np.exp(z)
+    return e / e.sum(axis=-1, keepdims=True)
+
+
+def _score(pi_s, a, tau):
+    """:math:`\\nabla_{Q(s,\\cdot)}\\ln\\pi(a|s) = (e_a - \\pi(s,\\cdot))/\\tau`, shape (R, A)."""
+    return (np.eye(pi_s.shape[-1])[a] - pi_s) / tau
+
+
+def vaps_grad_terms(Q, tau, gamma, s, a, r, s2, terminal, beta, b, discount):
+    """Error (3.20) and its gradient for one batched transition; returns ``eps`` (R,), ``d_eps`` (R, S, A)."""
+    R_, S, A = Q.shape
+    runs = np.arange(R_)
+    pi2 = boltzmann(Q[runs, s2], tau)                                          # (R, A)
+    v2 = np.where(terminal, 0.0, (pi2 * Q[runs, s2]).sum(1))
+    delta = r + gamma * v2 - Q[runs, s, a]                                     # expected TD error
+    # d/dQ(s2, b) of sum_a' pi(a'|s2) Q(s2, a') = pi(b) (1 + (Q(s2, b) - V(s2)) / tau)
+    dv2 = np.where(terminal[:, None], 0.0, pi2 * (1 + (Q[runs, s2] - v2[:, None]) / tau))
+    d_eps = np.zeros_like(Q)
+    d_eps[runs, s2] += (1 - beta) * delta[:, None] * gamma * dv2
+    d_eps[runs, s, a] -= (1 - beta) * delta
+    eps = (1 - beta) * 0.5 * delta ** 2 + beta * (b - discount * r)
+    return eps, d_eps, delta
+
+
+def _episodes(mdp, mu0, n_runs, rng):
+    cum_P = np.cumsum(mdp.P, axis=2)
+    terminal_states = np.array([np.allclose(mdp.P[s, :, s], 1) and np.allclose(mdp.R[s], 0) for s in range(mdp.n_states)])
+    if not terminal_states.any():
+        raise ValueError("VAPS needs an episodic MDP: at least one absorbing, zero-reward terminal state")
+    mu0 = np.asarray(mu0, dtype=float)
+    if mu0.shape != (mdp.n_states,) or np.any(mu0[terminal_states] > 0):
+        raise ValueError("mu0 must be a distribution over the MDP's non-terminal states")
+
+    def start(n):
+        return _inverse_cdf(np.repeat(np.cumsum(mu0)[None], n, 0), rng.random(n))
+
+    def step(s, a):
+        return _inverse_cdf(cum_P[s, a], rng.random(len(s)))
+    return terminal_states, start, step
+
+
+def vaps(mdp: FiniteMDP, mu0, *, alpha: float, beta: float, tau: float = 1.0, baseline: float = 0.0,
+         n_steps: int, horizon: int = 100, n_runs: int = 1, Q0=None, rng=None):
+    """On-line VAPS (3.18)-(3.23), ``n_runs`` runs at once; episodes restart from ``mu0`` at the goal or after ``horizon`` steps.
+
+    Returns ``Q`` (R, S, A) and the episode returns completed by each run (list of arrays).
+    """
+    alpha = check_real("alpha", alpha, low=0.0, low_open=True)
+    beta = check_real("beta", beta, low=0.0, high=1.0)
+    tau = check_real("tau", tau, low=0.0, low_open=True)
+    n_steps, horizon, n_runs = check_int("n_steps", n_steps), check_int("horizon", horizon), check_int("n_runs", n_runs)
+    g = as_generator(rng)
+    terminal_states, start, step = _episodes(mdp, mu0, n_runs, g)
+    Q = np.zeros((n_runs, mdp.n_states, mdp.n_actions)) if Q0 is None else np.array(Q0, dtype=float)
+    runs = np.arange(n_runs)
+    s = start(n_runs)
+    a = _inverse_cdf(np.cumsum(boltzmann(Q[runs, s], tau), 1), g.random(n_runs))
+    E = np.zeros_like(Q)
+    E[runs, s] += _score(boltzmann(Q[runs, s], tau), a, tau)
+    k, ret = np.zeros(n_runs, dtype=int), np.zeros(n_runs)
+    returns = []
+    for _ in range(n_steps):
+        r = mdp.R[s, a]
+        s2 = step(s, a)
+        terminal = terminal_states[s2]
+        discount = mdp.gamma ** k
+        ret += discount * r
+        eps, d_eps, _ = vaps_grad_terms(Q, tau, mdp.gamma, s, a, r, s2, terminal, beta, baseline, discount)
+        Q = Q - alpha * (d_eps + eps[:, None, None] * E)                        # (3.22)-(3.23)
+        if not np.all(np.isfinite(Q)):
+            raise FloatingPointError("vaps diverged (NaN/inf Q-values); reduce alpha")
+        ended = terminal | (k + 1 >= horizon)
+        if ended.any():
+            returns.append(ret[ended].copy())
+            ret[ended] = 0.0
+        s = np.where(ended, start(n_runs), s2)
+        k = np.where(ended, 0, k + 1)
+        E[ended] = 0.0
+        a = _inverse_cdf(np.cumsum(boltzmann(Q[runs, s], tau), 1), g.random(n_runs))
+        E[runs, s] += _score(boltzmann(Q[runs, s], tau), a, tau)                 # (3.18)-(3.19)
+    return Q, returns
+
+
+def vaps_episode_updates(mdp: FiniteMDP, mu0, Q, *, beta: float, tau: float = 1.0, baseline: float = 0.0,
+                         horizon: int = 200, n_episodes: int = 1000, rng=None) -> np.ndarray:
+    """VAPS's summed update :math:`-\\sum_t[\\partial\\epsilon + \\epsilon e_t]` over whole episodes at *fixed* ``Q`` (S, A).
+
+    Returns one summed update per episode, shape (n_episodes, S, A); its mean is the
+    expected per-episode step divided by :math:`\\alpha`.
+    """
+    beta = check_real("beta", beta, low=0.0, high=1.0)
+    n_episodes, horizon = check_int("n_episodes", n_episodes), check_int("horizon", horizon)
+    g = as_generator(rng)
+    terminal_states, start, step = _episodes(mdp, mu0, n_episodes, g)
+    Qb = np.broadcast_to(np.asarray(Q, dtype=float), (n_episodes, mdp.n_states, mdp.n_actions))
+    pi = boltzmann(Q, tau)
+    cum_pi = np.cumsum(pi, axis=1)
+    runs = np.arange(n_episodes)
+    s = start(n_episodes)
+    a = _inverse_cdf(cum_pi[s], g.random(n_episodes))
+    E = np.zeros_like(Qb)
+    E[runs, s] += _score(pi[s], a, tau)
+    alive = np.ones(n_episodes, dtype=bool)
+    total = np.zeros_like(Qb)
+    for k in range(horizon):
+        r = mdp.R[s, a]
+        s2 = step(s, a)
+        terminal = terminal_states[s2]
+        eps, d_eps, _ = vaps_grad_terms(Qb, tau, mdp.gamma, s, a, r, s2, terminal, beta, baseline, mdp.gamma ** k)
+        total -= alive[:, None, None] * (d_eps + eps[:, None, None] * E)
+        alive &= ~terminal
+        if not alive.any():
+            break
+        s = s2
+        a = _inverse_cdf(cum_pi[s], g.random(n_episodes))
+        E[runs, s] += _score(pi[s], a, tau) * alive[:, None]
+    return total
+
+
+def sarsa_bellman_residual(mdp: FiniteMDP, Q, tau: float) -> np.ndarray:
+    """:math:`Q(s,a) - [r(s,a) + \\gamma\\sum_{s'}P(s'|s,a)\\sum_{a'}\\pi(a'|s')Q(s',a')]` for the Boltzmann policy of Q; (S, A)."""
+    Q = np.asarray(Q, dtype=float)
+    v = (boltzmann(Q, tau) * Q).sum(-1)
+    return Q - (mdp.R + mdp.gamma * mdp.P @ v)
