@@ -10,6 +10,11 @@ parts:
     chapters:
       - file: book/03_policy_search
       - file: book/04_exact_gradient_lab
+      - file: book/05_hybrid_methods
+      - file: book/06_pegasus_and_summary
+  - caption: "Part III: Policy gradients in robotics"
+    chapters:
+      - file: book/07_robotics_case_studies
   - caption: "Part IV: Ideas from the talk"
     chapters:
       - file: book/10_pchid

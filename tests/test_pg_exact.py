@@ -6,7 +6,7 @@ from course_lib.mdp import FiniteMDP
 from course_lib.pg import exact
 from course_lib.pg.lab import chain_mdp, lab_problems
 from course_lib.policies import SoftmaxPolicy
-from test_policies import fd_grad
+from course_lib.gradcheck import numerical_gradient as fd_grad
 
 
 def two_state():

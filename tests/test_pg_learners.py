@@ -8,7 +8,7 @@ from course_lib.pg.kimura import kimura, kimura_estimate
 from course_lib.pg.lab import lab_problems
 from course_lib.pg.marbach import marbach, marbach_estimate, reward_gradient, transition_likelihood_ratio
 from course_lib.pg.reinforce import reinforce, reinforce_estimate
-from test_policies import fd_grad
+from course_lib.gradcheck import numerical_gradient as fd_grad
 
 MDP, FULL, ALIASED = lab_problems()
 THETA = np.array([[0.4, -0.2], [0.1, 0.3], [-0.5, 0.2], [0.3, 0.0]])
