@@ -21,7 +21,7 @@ import numpy as np
 from ..pg._common import check_int
 from ..rng import as_generator
 
-__all__ = ["Scenarios", "draw_scenarios", "pegasus_value", "fresh_value"]
+__all__ = ["Scenarios", "draw_scenarios", "pegasus_value", "fresh_value", "NoisyCart"]
 
 
 @dataclass(frozen=True)
@@ -57,3 +57,33 @@ def fresh_value(model, theta, n: int, horizon: int, gamma: float = 1.0, rng=None
     s = draw_scenarios(model, n, horizon, rng)
     r = model.returns(np.asarray(theta, dtype=float), s.starts, s.noise, gamma)
     return float(r.mean()), float(r.std(ddof=1) / np.sqrt(n))
+
+
+class NoisyCart:
+    r"""A two-parameter test problem: push a noisy cart to the origin.
+
+    :math:`x' = x + \Delta t\,v`, :math:`v' = v + \Delta t\,(u + \sigma\xi)`, :math:`\xi \sim N(0,1)` (the
+    scenario noise), with the linear controller :math:`u = \operatorname{clip}(-k_1x - k_2v, \pm u_{\max})`,
+    :math:`\theta = (k_1, k_2)`, reward :math:`-(x^2 + 0.1u^2)` per step; starts uniform in
+    :math:`[-1, 1]^2`.
+    """
+
+    state_dim, noise_dim, n_weights = 2, 1, 2
+
+    def __init__(self, *, dt=0.1, sigma=2.0, u_max=5.0):
+        self.dt, self.sigma, self.u_max = dt, sigma, u_max
+
+    def sample_starts(self, n, rng):
+        return rng.uniform(-1, 1, (n, 2))
+
+    def returns(self, theta, starts, noise, gamma=1.0):
+        theta = np.asarray(theta, dtype=float)
+        if theta.shape != (2,):
+            raise ValueError(f"theta must have shape (2,); got {theta.shape}")
+        x, v = np.array(starts, dtype=float).T
+        total = np.zeros(len(x))
+        for t in range(noise.shape[1]):
+            u = np.clip(-theta[0] * x - theta[1] * v, -self.u_max, self.u_max)
+            x, v = x + self.dt * v, v + self.dt * (u + self.sigma * noise[:, t, 0])
+            total += gamma ** t * -(x ** 2 + 0.1 * u ** 2)
+        return total

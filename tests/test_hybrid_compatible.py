@@ -1,0 +1,56 @@
+import numpy as np
+import pytest
+
+from course_lib.hybrid import compatible as cp
+from course_lib.pg import exact
+from course_lib.pg.lab import lab_problems
+
+MDP, FULL, ALIASED = lab_problems()
+MU0 = np.full(4, 0.25)
+
+
+@pytest.mark.parametrize("policy", [FULL, ALIASED], ids=["full", "aliased"])
+def test_compatible_critic_gives_the_exact_gradient(policy):
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        theta = rng.normal(size=policy.shape)
+        w = cp.fit_compatible(MDP, policy, theta, MU0)
+        f = cp.compatible_features(policy, theta) @ w
+        np.testing.assert_allclose(cp.gradient_from_critic(MDP, policy, theta, MU0, f),
+                                   exact.discounted_objective_gradient(MDP, policy, theta, MU0), atol=1e-12)
+
+
+def test_critic_equal_to_q_gives_the_gradient_and_features_are_scores():
+    theta = np.random.default_rng(1).normal(size=FULL.shape)
+    q = MDP.q_from_v(MDP.policy_evaluation(FULL.state_matrix(theta)))
+    np.testing.assert_allclose(cp.gradient_from_critic(MDP, FULL, theta, MU0, q),
+                               exact.discounted_objective_gradient(MDP, FULL, theta, MU0), atol=1e-12)
+    psi = cp.compatible_features(FULL, theta)
+    for s in range(4):
+        for a in range(2):
+            np.testing.assert_allclose(psi[s, a], FULL.grad_log_prob(theta, s, a).ravel())
+
+
+def test_fit_critic_is_weighted_least_squares():
+    rng = np.random.default_rng(2)
+    X, q, wts = rng.normal(size=(4, 2, 3)), rng.normal(size=(4, 2)), rng.uniform(0.1, 1, (4, 2))
+    w = cp.fit_critic(X, q, wts)
+    resid = q - X @ w
+    np.testing.assert_allclose(np.einsum("sa,sa,sai->i", wts, resid, X), 0.0, atol=1e-12)   # normal equations
+
+
+def test_sampled_policy_iteration_improves_and_is_reproducible():
+    a = cp.compatible_policy_iteration(MDP, FULL, MU0, alpha=2.0, n_iters=10, rng=np.random.default_rng(3))
+    b = cp.compatible_policy_iteration(MDP, FULL, MU0, alpha=2.0, n_iters=10, rng=np.random.default_rng(3))
+    np.testing.assert_array_equal(a, b)
+    J = [exact.discounted_objective(MDP, FULL, th, MU0) for th in a]
+    assert J[-1] > J[0] + 1.0
+
+
+def test_bad_inputs():
+    with pytest.raises(ValueError, match="alpha"):
+        cp.compatible_policy_iteration(MDP, FULL, MU0, alpha=0.0, n_iters=1)
+    with pytest.raises(ValueError, match="n_iters"):
+        cp.compatible_policy_iteration(MDP, FULL, MU0, alpha=1.0, n_iters=0)
+    with pytest.raises(TypeError, match="FiniteMDP"):
+        cp.fit_compatible("mdp", FULL, FULL.zeros(), MU0)

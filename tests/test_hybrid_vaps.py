@@ -1,0 +1,73 @@
+import numpy as np
+import pytest
+
+from course_lib.hybrid import vaps as vp
+from course_lib.pg import exact
+from course_lib.pg.lab import chain_mdp, corridor_mdp
+from course_lib.policies import SoftmaxPolicy
+
+MDP = corridor_mdp(4, step_cost=0.1)
+MU0 = np.eye(4)[0]
+
+
+def test_boltzmann_and_bellman_residual_of_the_true_q_is_zero():
+    pi = vp.boltzmann(np.zeros((4, 2)), 1.0)
+    np.testing.assert_allclose(pi, 0.5)
+    # the exact Q of a fixed policy satisfies the SARSA Bellman equation; iterate it as a fixed point
+    Q, tau = np.zeros((4, 2)), 0.7
+    for _ in range(2000):
+        Q = MDP.R + MDP.gamma * MDP.P @ (vp.boltzmann(Q, tau) * Q).sum(-1)
+    np.testing.assert_allclose(vp.sarsa_bellman_residual(MDP, Q, tau), 0.0, atol=1e-10)
+
+
+def test_beta_zero_update_vanishes_at_a_bellman_solution():
+    Q, tau = np.zeros((4, 2)), 0.7
+    for _ in range(2000):
+        Q = MDP.R + MDP.gamma * MDP.P @ (vp.boltzmann(Q, tau) * Q).sum(-1)
+    U = vp.vaps_episode_updates(MDP, MU0, Q, beta=0.0, tau=tau, n_episodes=50, rng=0)
+    np.testing.assert_allclose(U, 0.0, atol=1e-9)
+
+
+def test_error_gradient_matches_finite_differences():
+    rng = np.random.default_rng(1)
+    Q = rng.normal(size=(3, 4, 2))
+    s, a, s2 = np.array([0, 1, 2]), np.array([1, 0, 1]), np.array([1, 2, 3])
+    r, term = np.array([0.2, -0.1, 1.0]), np.array([False, False, True])
+    _, d_eps, _ = vp.vaps_grad_terms(Q, 0.7, 0.9, s, a, r, s2, term, 0.3, 0.5, 0.81)
+    h = 1e-6
+    for idx in [(0, 0, 1), (0, 1, 0), (0, 1, 1), (1, 2, 0), (2, 2, 1), (2, 3, 0)]:
+        e = np.zeros_like(Q)
+        e[idx] = h
+        up = vp.vaps_grad_terms(Q + e, 0.7, 0.9, s, a, r, s2, term, 0.3, 0.5, 0.81)[0]
+        dn = vp.vaps_grad_terms(Q - e, 0.7, 0.9, s, a, r, s2, term, 0.3, 0.5, 0.81)[0]
+        assert d_eps[idx] == pytest.approx((up - dn)[idx[0]] / (2 * h), abs=1e-6)
+
+
+def test_beta_one_is_unbiased_for_the_return_gradient_without_baseline():
+    Q = np.random.default_rng(2).normal(0, 0.3, (4, 2))
+    Q[3] = 0
+    tau = 0.5
+    U = vp.vaps_episode_updates(MDP, MU0, Q, beta=1.0, tau=tau, n_episodes=8000, rng=3)
+    g = exact.discounted_objective_gradient(MDP, SoftmaxPolicy(np.eye(4), 2), Q / tau, MU0) / tau
+    z = (U.mean(0) - g)[:3] / (U.std(0, ddof=1)[:3] / np.sqrt(len(U)))
+    assert np.all(np.abs(z) < 4.5)
+
+
+def test_online_learning_reaches_the_goal_and_is_reproducible():
+    a, ra = vp.vaps(MDP, MU0, alpha=0.05, beta=0.5, tau=0.3, n_steps=4000, n_runs=4, rng=4)
+    b, rb = vp.vaps(MDP, MU0, alpha=0.05, beta=0.5, tau=0.3, n_steps=4000, n_runs=4, rng=4)
+    np.testing.assert_array_equal(a, b)
+    assert (vp.boltzmann(a, 0.3)[:, :3, 1] > 0.5).mean() > 0.8           # mostly "right" in the corridor
+
+
+def test_bad_inputs():
+    with pytest.raises(ValueError, match="episodic"):
+        vp.vaps(chain_mdp(), np.full(4, 0.25), alpha=0.1, beta=0.5, n_steps=10)
+    with pytest.raises(ValueError, match="non-terminal"):
+        vp.vaps(MDP, np.eye(4)[3], alpha=0.1, beta=0.5, n_steps=10)
+    with pytest.raises(ValueError, match="beta"):
+        vp.vaps(MDP, MU0, alpha=0.1, beta=1.5, n_steps=10)
+    with pytest.raises(ValueError, match="tau"):
+        vp.vaps(MDP, MU0, alpha=0.1, beta=0.5, tau=0.0, n_steps=10)
+    with pytest.raises(FloatingPointError, match="diverged"):
+        vp.vaps(MDP, MU0, alpha=1e300, beta=0.0, n_steps=200, rng=0)

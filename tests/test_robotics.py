@@ -1,0 +1,61 @@
+import numpy as np
+import pytest
+
+from course_lib.gradcheck import numerical_gradient
+from course_lib.robotics.balance import Pendulum, balance_actor_critic, rbf_features
+from course_lib.robotics.helicopter import HoverModel
+from course_lib.robotics.quadruped import GaitSpeed, finite_difference_pg
+from course_lib.robotics.weightlifter import Weightlifter, simple_random_search
+
+
+def test_hover_model_hovers_still_without_gusts_and_responds_to_pitch():
+    heli = HoverModel()
+    x = np.zeros((1, 8))
+    assert np.allclose(heli.step(x, (np.zeros(1), np.zeros(1), np.zeros(1)), np.zeros((1, 3))), 0)
+    x2 = heli.step(x, (np.array([0.3]), np.zeros(1), np.zeros(1)), np.zeros((1, 3)))
+    assert x2[0, 6] > 0 and x2[0, 3] == 0                                   # pitch first, velocity next step
+    with pytest.raises(ValueError, match="shape"):
+        heli.controls(np.zeros(3), x)
+
+
+def test_weightlifter_gravity_matches_the_potential_energy():
+    lift = Weightlifter()
+    rng = np.random.default_rng(0)
+
+    def potential(q):                                                        # sum of m_j g (height of mass j)
+        heights = np.cumsum(np.sin(np.cumsum(q)))
+        return lift.g * (lift.m * heights).sum()
+
+    for q in rng.uniform(-np.pi, np.pi, (5, 3)):
+        np.testing.assert_allclose(lift.gravity(q[None])[0], numerical_gradient(potential, q), atol=1e-6)
+
+
+def test_srs_never_worsens_its_record_and_respects_torque_limits():
+    lift = Weightlifter(T=1.0)
+    best, hist = simple_random_search(lift.cost, np.full(12, 10.0), n_iters=20, sigma=3.0, sigma_min=0.5,
+                                      decay=0.9, beta=0.5, n_runs=3, rng=0)
+    assert np.all(np.diff(hist, axis=1) <= 0)
+    taus = lift.simulate(best)[1]
+    assert np.all(np.abs(taus) <= lift.tau_max + 1e-12)
+    with pytest.raises(ValueError, match="sigma_min"):
+        simple_random_search(lift.cost, np.ones(12), n_iters=1, sigma=1.0, sigma_min=2.0, decay=0.9, beta=0.5)
+
+
+def test_finite_difference_steps_follow_the_gradient_on_average():
+    gait = GaitSpeed(noise=0.0)
+    theta0 = np.zeros(12)
+    path = finite_difference_pg(gait, theta0, n_iters=1, epsilon=0.01, n_policies=200, eta=1.0, n_runs=20, rng=1)
+    step = (path[1] - path[0]).mean(axis=0)
+    grad = numerical_gradient(gait.speed, theta0)
+    cos = step @ grad / np.linalg.norm(step) / np.linalg.norm(grad)
+    assert cos > 0.9
+
+
+def test_balance_features_and_learning():
+    f = rbf_features(np.random.default_rng(0).uniform(-1, 1, (50, 2)))
+    assert f.shape == (50, 49) and np.allclose(f.sum(1), 1)
+    lengths, theta, v = balance_actor_critic(80, n_runs=4, rng=2)
+    assert lengths[:, -10:].mean() > 2 * lengths[:, :10].mean()
+    body = Pendulum()
+    s, r, fell = body.step(np.array([[0.79, 5.0]]), np.array([0.0]))
+    assert fell[0] and r[0] == -5.0
