@@ -1,0 +1,68 @@
+import numpy as np
+import pytest
+
+from course_lib.gradcheck import numerical_gradient
+from course_lib.nn import MLP
+from course_lib.npga import NAMES, SoftmaxNetwork
+
+
+def test_backprop_of_the_softmax_error_is_the_score():
+    rng = np.random.default_rng(0)
+    net = SoftmaxNetwork(4, 3, 4, n_runs=5, init_scale=1.0, rng=rng)
+    y, u = rng.normal(size=(5, 4)), rng.integers(4, size=5)
+    h, _, p = net.forward(y)
+    g = net.grad_log_prob(y, h, p, u)
+    for k in NAMES:
+        def f(v, k=k):
+            old = net.params[k]
+            net.params[k] = v
+            out = net.log_prob(y, u).sum()                   # runs are independent: the sum separates them
+            net.params[k] = old
+            return out
+        np.testing.assert_allclose(g[k], numerical_gradient(f, net.params[k].copy()), rtol=1e-6, atol=1e-9)
+
+
+def test_one_run_matches_the_course_mlp():
+    rng = np.random.default_rng(1)
+    net = SoftmaxNetwork(2, 10, 2, n_runs=1, rng=rng)
+    mlp = MLP(2, 10, 2)
+    mlp.params = {k: v[0].copy() for k, v in net.params.items()}
+    y = rng.normal(size=(1, 2))
+    h, o, _ = net.forward(y)
+    np.testing.assert_allclose(o, mlp(y))
+    g = net.grad_log_prob(y, h, net.forward(y)[2], np.array([1]))
+    _, hm = mlp.forward(y)
+    gm = mlp.backward(y, hm, np.eye(2)[[1]] - net.forward(y)[2])          # dL/do = e of (5.4)
+    for k in NAMES:
+        np.testing.assert_allclose(g[k][0], gm[k])
+
+
+def test_olpomdp_step_is_trace_then_update():
+    rng = np.random.default_rng(2)
+    net = SoftmaxNetwork(3, 2, 2, n_runs=3, rng=rng)
+    before = {k: v.copy() for k, v in net.params.items()}
+    z = {k: rng.normal(size=v.shape) for k, v in net.params.items()}
+    grad = {k: rng.normal(size=v.shape) for k, v in net.params.items()}
+    r = np.array([1.0, -1.0, 0.0])
+    new_z = net.olpomdp_step(z, grad, r, alpha=0.1, beta=0.9)
+    for k in NAMES:
+        np.testing.assert_allclose(new_z[k], 0.9 * z[k] + grad[k])                           # (5.2)
+        shape = (-1,) + (1,) * (z[k].ndim - 1)
+        np.testing.assert_allclose(net.params[k], before[k] + 0.1 * r.reshape(shape) * new_z[k])  # (5.7)
+    np.testing.assert_array_equal(net.params["W1"][2], before["W1"][2])                     # zero reward, no step
+
+
+def test_sampling_frequencies_and_bad_inputs():
+    net = SoftmaxNetwork(1, 2, 3, n_runs=20000, rng=0)
+    net.params["b2"][:] = np.log([0.2, 0.3, 0.5])
+    _, _, p = net.forward(np.zeros((20000, 1)))
+    u = net.sample(p, np.random.default_rng(1))
+    freq = np.bincount(u, minlength=3) / len(u)
+    assert np.all(np.abs(freq - [0.2, 0.3, 0.5]) < 4 * np.sqrt(0.25 / len(u)))
+    with pytest.raises(ValueError, match="n_out >= 2"):
+        SoftmaxNetwork(2, 3, 1)
+    with pytest.raises(ValueError, match="shape"):
+        net.forward(np.zeros((3, 1)))
+    net.params["W2"][0, 0, 0] = np.nan
+    with pytest.raises(FloatingPointError, match="runs \\[0\\]"):
+        net.check_finite(7)
