@@ -15,6 +15,7 @@ parts:
   - caption: "Part III: Policy gradients in robotics"
     chapters:
       - file: book/07_robotics_case_studies
+      - file: book/08_npga_and_uris
   - caption: "Part IV: Ideas from the talk"
     chapters:
       - file: book/10_pchid

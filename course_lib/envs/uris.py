@@ -8,7 +8,7 @@ r"""URIS target following (thesis section 6.1): a planar underwater vehicle with
 
 and the pose follows :math:`\dot x = v_x\cos\psi`, :math:`\dot y = v_x\sin\psi`, :math:`\dot\psi = v_\psi`
 (no sway: URIS does not control it and the thesis models two DOFs).  Integration: explicit
-Euler with 10 substeps per 0.1-s sample.
+Euler with ``substeps`` (10) substeps per 0.1-s sample.
 
 **Table 6.1 as printed is not physical.**  Surge has :math:`\alpha_x = -0.3222` (damping) but yaw
 has :math:`\alpha_\psi = +1.2426`: in (6.4) as printed any yaw rate grows like :math:`e^{1.24t}`.
@@ -70,12 +70,14 @@ class URISBatch:
     """
 
     def __init__(self, n: int, *, variant: str = "fixed", params: str = "corrected", surge_force: float = 60.0,
-                 yaw_torque: float = 2.0, rng=None):
+                 yaw_torque: float = 2.0, substeps: int = SUBSTEPS, rng=None):
         if variant not in ("fixed", "random"):
             raise ValueError(f"variant must be 'fixed' or 'random'; got {variant!r}")
         if not (surge_force > 0 and yaw_torque > 0):
             raise ValueError("surge_force and yaw_torque must be positive")
-        self.n, self.variant = int(n), variant
+        if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+            raise ValueError(f"substeps must be a positive integer; got {substeps!r}")
+        self.n, self.variant, self.substeps = int(n), variant, substeps
         self.p = uris_parameters(params)
         self.forces = np.array([[surge_force, 0.0], [-surge_force, 0.0], [0.0, yaw_torque], [0.0, -yaw_torque]])
         self.rng = as_generator(rng)
@@ -119,8 +121,8 @@ class URISBatch:
             raise ValueError(f"actions must be integers in 0..3, one per vehicle (shape ({self.n},)); got {actions!r}")
         tau = self.forces[a]
         self._prev = self._observe()
-        h = DT / SUBSTEPS
-        for _ in range(SUBSTEPS):
+        h = DT / self.substeps
+        for _ in range(self.substeps):
             self.vel = self.vel + h * self.accelerations(self.vel, tau)
             psi = self.pose[:, 2]
             self.pose = self.pose + h * np.column_stack([self.vel[:, 0] * np.cos(psi), self.vel[:, 0] * np.sin(psi),
