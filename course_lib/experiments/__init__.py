@@ -1,5 +1,6 @@
-"""The thesis's chapter-6 experiments as batched functions (``mountain_car``).
+"""The thesis's chapter-6 experiments as batched functions (``mountain_car``), and their runner.
 
-Work in progress for the chapter on the thesis's experiments: the command-line runner
-for paper scale and the ``results/`` cache do not exist yet.
+``python -m course_lib.experiments <figure> --scale paper`` runs one at the published
+scale and records it under ``results/`` (see :mod:`course_lib.experiments.__main__`).
+Only ``fig6_8`` (Q-learning on mountain car) is wired up so far.
 """

@@ -1,0 +1,78 @@
+"""Run one of the thesis's experiments and record it under ``results/``.
+
+    python -m course_lib.experiments fig6_8 --scale paper     # Q-learning on mountain car, 100 runs, 1e7 iterations
+
+Writes ``results/<figure>.npz`` (compressed arrays) and ``results/<figure>.json`` (command,
+seed, commit, date, wall time, scale, parameters).  ``--scale default`` runs the notebook's
+small version instead (and writes nothing unless ``--save`` is given).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from . import mountain_car as mc
+
+RESULTS = Path(__file__).resolve().parents[2] / "results"
+
+FIGURES = {
+    "fig6_8": {
+        "what": "Q-learning on mountain car (thesis Figure 6.8): greedy episode length vs learning iterations",
+        "default": {"n_runs": 10, "checkpoints": [0, 10_000, 30_000, 100_000, 200_000]},
+        "paper": {"n_runs": 100, "checkpoints": [0] + np.unique(np.geomspace(1e4, 1e7, 19).astype(int)).tolist()},
+        "seed": 20261208,
+    },
+}
+
+
+def run_fig6_8(cfg, seed, progress):
+    lengths = mc.q_learning(cfg["n_runs"], cfg["checkpoints"], rng=seed, progress=progress)
+    return {"lengths": lengths, "checkpoints": np.asarray(cfg["checkpoints"])}
+
+
+RUNNERS = {"fig6_8": run_fig6_8}
+
+
+def _commit() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True,
+                              cwd=RESULTS.parent).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="Run a thesis experiment and record it under results/.")
+    ap.add_argument("figure", choices=sorted(FIGURES))
+    ap.add_argument("--scale", choices=("default", "paper"), default="paper")
+    ap.add_argument("--save", action="store_true", help="also record a default-scale run")
+    args = ap.parse_args(argv)
+    spec = FIGURES[args.figure]
+    cfg, seed = spec[args.scale], spec["seed"]
+    from tqdm.auto import tqdm
+    total = cfg["checkpoints"][-1]
+    t0 = time.perf_counter()
+    with tqdm(total=total, desc=f"{args.figure} ({args.scale})", unit="it") as bar:
+        arrays = RUNNERS[args.figure](cfg, seed, bar)
+    wall = time.perf_counter() - t0
+    if args.scale == "paper" or args.save:
+        RESULTS.mkdir(exist_ok=True)
+        np.savez_compressed(RESULTS / f"{args.figure}.npz", **arrays)
+        record = {"figure": args.figure, "what": spec["what"], "scale": args.scale,
+                  "command": "python -m course_lib.experiments " + " ".join(sys.argv[1:] if argv is None else argv),
+                  "seed": seed, "config": cfg, "commit": _commit(),
+                  "date": datetime.now(timezone.utc).isoformat(timespec="seconds"), "wall_time_s": round(wall, 1)}
+        (RESULTS / f"{args.figure}.json").write_text(json.dumps(record, indent=2) + "\n")
+        print(f"wrote results/{args.figure}.npz and .json ({wall:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
