@@ -16,6 +16,7 @@ parts:
     chapters:
       - file: book/07_robotics_case_studies
       - file: book/08_npga_and_uris
+      - file: book/09_mountain_car
   - caption: "Part IV: Ideas from the talk"
     chapters:
       - file: book/10_pchid

@@ -40,7 +40,8 @@ def test_q_learning_prefix_is_bit_identical_and_learning_starts():
 
 def test_npga_is_reproducible():
     # (whether it learns reliably with the defaults is open: see the issue on chapter 6's experiments)
-    a = mc.npga(4, 3, rng=4, n_eval=20)
-    b = mc.npga(4, 3, rng=4, n_eval=20)
+    a, net_a = mc.npga(4, 3, rng=4, n_eval=20)
+    b, net_b = mc.npga(4, 3, rng=4, n_eval=20)
+    np.testing.assert_array_equal(net_a.params["W1"], net_b.params["W1"])
     np.testing.assert_array_equal(a, b)
     assert a.shape == (4, 4) and np.all((1 <= a) & (a <= 200))

@@ -29,6 +29,7 @@ PAGES = {  # page -> what must be on it
     "book/06_pegasus_and_summary.html": {"math": True, "widgets": False},
     "book/07_robotics_case_studies.html": {"math": True, "widgets": False},
     "book/08_npga_and_uris.html": {"math": True, "widgets": False},
+    "book/09_mountain_car.html": {"math": True, "widgets": False},
     "book/10_pchid.html": {"math": True, "widgets": False},
     "book/11_ou_policy_evolution.html": {"math": True, "widgets": True},
     "book/12_social_influences.html": {"math": True, "widgets": True},

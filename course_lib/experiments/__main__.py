@@ -25,7 +25,7 @@ RESULTS = Path(__file__).resolve().parents[2] / "results"
 FIGURES = {
     "fig6_8": {
         "what": "Q-learning on mountain car (thesis Figure 6.8): greedy episode length vs learning iterations",
-        "default": {"n_runs": 10, "checkpoints": [0, 10_000, 30_000, 100_000, 200_000]},
+        "default": {"n_runs": 16, "checkpoints": [0, 10_000, 30_000, 100_000, 300_000]},
         "paper": {"n_runs": 100, "checkpoints": [0] + np.unique(np.geomspace(1e4, 1e7, 19).astype(int)).tolist()},
         "seed": 20261208,
     },

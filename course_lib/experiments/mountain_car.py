@@ -29,7 +29,7 @@ from ..envs.mountain_car import MAX_STEPS, P_MAX, P_MIN, V_MAX, mountain_car_ste
 from ..npga import SoftmaxNetwork
 from ..rng import spawn_seeds
 
-__all__ = ["discretise", "greedy_lengths", "policy_lengths", "q_learning", "npga", "reference_lengths"]
+__all__ = ["discretise", "greedy_lengths", "policy_lengths", "q_learning", "npga", "reference_lengths", "scaled_inputs"]
 
 N_P, N_V = 180, 150
 
@@ -127,13 +127,16 @@ def q_learning(n_runs: int, checkpoints, *, epsilon=0.3, gamma=0.95, alpha=0.5, 
 
 def npga(n_runs: int, n_phases: int, *, alpha: float = 0.01, beta: float = 0.95, phase_steps: int = 500,
          n_eval: int = 200, n_hidden: int = 10, rng=None, progress=None):
-    """NPGA on the two-action car: evaluation before and after each of ``n_phases`` learning phases; lengths (R, n_phases+1)."""
+    """NPGA on the two-action car: evaluation before and after each of ``n_phases`` learning phases.
+
+    Returns the mean evaluation episode lengths (R, n_phases + 1) and the trained network.
+    """
     learn_seed, eval_seed, init_seed = spawn_seeds(rng, 3)
     g, g_eval = np.random.default_rng(learn_seed), np.random.default_rng(eval_seed)
     R = int(n_runs)
     net = SoftmaxNetwork(2, n_hidden, 2, n_runs=R, rng=np.random.default_rng(init_seed))
     thrusts = np.array([-1.0, 1.0])
-    scale = lambda p, v: np.stack([(p - P_MIN) / (P_MAX - P_MIN) * 2 - 1, v / V_MAX], axis=1)   # noqa: E731
+    scale = scaled_inputs
     p, v = _starts(R, g)
     t_ep = np.zeros(R, dtype=np.int64)
     z = net.zeros_like()
@@ -162,4 +165,9 @@ def npga(n_runs: int, n_phases: int, *, alpha: float = 0.01, beta: float = 0.95,
         out.append(evaluate())
         if progress is not None:
             progress.update(1)
-    return np.array(out).T
+    return np.array(out).T, net
+
+
+def scaled_inputs(p, v):
+    """The network's inputs: position and velocity mapped to [-1, 1]."""
+    return np.stack([(p - P_MIN) / (P_MAX - P_MIN) * 2 - 1, v / V_MAX], axis=1)

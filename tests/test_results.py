@@ -1,0 +1,29 @@
+"""Every cached paper-scale result must be reproducible from its recorded seed: recompute a prefix, bit for bit."""
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from course_lib.experiments import mountain_car as mc
+
+RESULTS = Path(__file__).resolve().parents[1] / "results"
+RECORDS = sorted(RESULTS.glob("*.json"))
+
+
+def test_records_have_provenance():
+    for path in RECORDS:
+        rec = json.loads(path.read_text())
+        for key in ("command", "seed", "commit", "date", "wall_time_s", "config", "scale"):
+            assert key in rec, f"{path.name} lacks {key}"
+        assert (RESULTS / f"{rec['figure']}.npz").exists()
+
+
+@pytest.mark.parametrize("path", [p for p in RECORDS if p.stem == "fig6_8"], ids=lambda p: p.stem)
+def test_fig6_8_prefix_recomputes_bit_identically(path):
+    rec = json.loads(path.read_text())
+    cached = np.load(RESULTS / "fig6_8.npz")
+    prefix = rec["config"]["checkpoints"][:2]
+    again = mc.q_learning(rec["config"]["n_runs"], prefix, rng=rec["seed"])
+    np.testing.assert_array_equal(cached["checkpoints"][:2], prefix)
+    np.testing.assert_array_equal(cached["lengths"][:, :2], again)
