@@ -27,3 +27,12 @@ def test_fig6_8_prefix_recomputes_bit_identically(path):
     again = mc.q_learning(rec["config"]["n_runs"], prefix, rng=rec["seed"])
     np.testing.assert_array_equal(cached["checkpoints"][:2], prefix)
     np.testing.assert_array_equal(cached["lengths"][:, :2], again)
+
+
+@pytest.mark.parametrize("path", [p for p in RECORDS if p.stem == "fig6_9"], ids=lambda p: p.stem)
+def test_fig6_9_prefix_recomputes_bit_identically(path):
+    rec = json.loads(path.read_text())
+    cfg = rec["config"]
+    cached = np.load(RESULTS / "fig6_9.npz")
+    again, _ = mc.npga(cfg["n_runs"], 2, alpha=cfg["alpha"], beta=cfg["beta"], rng=rec["seed"])
+    np.testing.assert_array_equal(cached["lengths"][:, :3], again)

@@ -2,5 +2,5 @@
 
 ``python -m course_lib.experiments <figure> --scale paper`` runs one at the published
 scale and records it under ``results/`` (see :mod:`course_lib.experiments.__main__`).
-Only ``fig6_8`` (Q-learning on mountain car) is wired up so far.
+``fig6_8`` (Q-learning) and ``fig6_9`` (NPGA) on mountain car are wired up so far.
 """

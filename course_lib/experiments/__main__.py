@@ -1,6 +1,7 @@
 """Run one of the thesis's experiments and record it under ``results/``.
 
     python -m course_lib.experiments fig6_8 --scale paper     # Q-learning on mountain car, 100 runs, 1e7 iterations
+    python -m course_lib.experiments fig6_9 --scale paper     # NPGA on mountain car, 100 runs, 1e5 iterations
 
 Writes ``results/<figure>.npz`` (compressed arrays) and ``results/<figure>.json`` (command,
 seed, commit, date, wall time, scale, parameters).  ``--scale default`` runs the notebook's
@@ -29,7 +30,19 @@ FIGURES = {
         "paper": {"n_runs": 100, "checkpoints": [0] + np.unique(np.geomspace(1e4, 1e7, 19).astype(int)).tolist()},
         "seed": 20261208,
     },
+    "fig6_9": {
+        "what": "NPGA 2-10-2 on mountain car (thesis Figure 6.9): episode length vs learning iterations",
+        "default": {"n_runs": 10, "n_phases": 80, "alpha": 3e-4, "beta": 0.998},
+        "paper": {"n_runs": 100, "n_phases": 200, "alpha": 3e-4, "beta": 0.998},
+        "seed": 20261210,
+    },
 }
+
+
+def run_fig6_9(cfg, seed, progress):
+    lengths, _ = mc.npga(cfg["n_runs"], cfg["n_phases"], alpha=cfg["alpha"], beta=cfg["beta"], rng=seed,
+                         progress=progress)
+    return {"lengths": lengths, "iterations": 500 * np.arange(cfg["n_phases"] + 1)}
 
 
 def run_fig6_8(cfg, seed, progress):
@@ -37,7 +50,7 @@ def run_fig6_8(cfg, seed, progress):
     return {"lengths": lengths, "checkpoints": np.asarray(cfg["checkpoints"])}
 
 
-RUNNERS = {"fig6_8": run_fig6_8}
+RUNNERS = {"fig6_8": run_fig6_8, "fig6_9": run_fig6_9}
 
 
 def _commit() -> str:
@@ -57,7 +70,7 @@ def main(argv=None) -> int:
     spec = FIGURES[args.figure]
     cfg, seed = spec[args.scale], spec["seed"]
     from tqdm.auto import tqdm
-    total = cfg["checkpoints"][-1]
+    total = cfg["checkpoints"][-1] if "checkpoints" in cfg else cfg["n_phases"]
     t0 = time.perf_counter()
     with tqdm(total=total, desc=f"{args.figure} ({args.scale})", unit="it") as bar:
         arrays = RUNNERS[args.figure](cfg, seed, bar)
