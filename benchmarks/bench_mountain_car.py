@@ -8,21 +8,13 @@ number of steps in this process; the ratio is printed last.
     .venv/bin/python benchmarks/bench_mountain_car.py [--envs 100] [--steps 2000]
 """
 import argparse
-import time
 
 import gymnasium as gym
 import numpy as np
 
+from _timing import best_of  # benchmarks/_timing.py (scripts run from benchmarks/)
+
 from course_lib.envs import MountainCarBatch
-
-
-def best_of(fn, repeats=3):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def main():

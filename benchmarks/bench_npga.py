@@ -9,9 +9,10 @@ is printed last.
     .venv/bin/python benchmarks/bench_npga.py [--runs 100] [--steps 500]
 """
 import argparse
-import time
 
 import numpy as np
+
+from _timing import best_of  # benchmarks/_timing.py (scripts run from benchmarks/)
 
 from course_lib.envs.mountain_car import P_MAX, P_MIN, V_MAX, mountain_car_step
 from course_lib.npga import SoftmaxNetwork
@@ -30,15 +31,6 @@ def learn(n_runs, n_steps, seed):
         grad = net.grad_log_prob(y, h, probs, a)
         p, v, reached = mountain_car_step(p, v, thrusts[a])
         z = net.olpomdp_step(z, grad, np.where(reached, 1.0, -1.0), alpha=1e-3, beta=0.99)
-
-
-def best_of(fn, repeats=3):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def main():

@@ -18,17 +18,22 @@ from ..rng import as_generator
 __all__ = ["goal_q_learning"]
 
 
+def check_rates(epsilon, alpha, gamma):
+    """Q-learning's rates: 0 <= epsilon <= 1, 0 < alpha <= 1, 0 < gamma <= 1 (ValueError naming the bad one)."""
+    if not 0 <= epsilon <= 1:
+        raise ValueError(f"epsilon must lie in [0, 1]; got {epsilon}")
+    for name, v in (("alpha", alpha), ("gamma", gamma)):
+        if not 0 < v <= 1:
+            raise ValueError(f"{name} must lie in (0, 1]; got {v}")
+
+
 def goal_q_learning(env: GridWorld, n_episodes: int, *, her: bool, length: int = 30, epsilon: float = 0.2,
                     alpha: float = 0.5, gamma: float = 0.95, n_relabel: int = 4, rng=None, callback=None,
                     callback_every: int = 50):
     """Train a goal-conditioned Q table, shape (S, S, 4); ``callback(episode, Q)`` every ``callback_every`` episodes."""
     if env.slip != 0:
         raise ValueError("goal_q_learning here assumes deterministic moves (slip = 0)")
-    if not 0 <= epsilon <= 1:
-        raise ValueError(f"epsilon must lie in [0, 1]; got {epsilon}")
-    for name, v in (("alpha", alpha), ("gamma", gamma)):
-        if not 0 < v <= 1:
-            raise ValueError(f"{name} must lie in (0, 1]; got {v}")
+    check_rates(epsilon, alpha, gamma)
     g_rng = as_generator(rng)
     S = env.n_cells
     Q = np.zeros((S, S, 4))

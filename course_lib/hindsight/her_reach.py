@@ -26,12 +26,12 @@ discusses what that does to the comparison with and without HER.
 """
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
 from ..envs.point_reach import PointReach
+from ..pg._common import check_int, check_real
 from ..rng import as_generator
+from .her import check_rates
 
 __all__ = ["ACTIONS", "DisplacementTiles", "reach_q_learning", "greedy_success"]
 
@@ -55,11 +55,8 @@ class DisplacementTiles:
     """
 
     def __init__(self, n_tilings: int = 8, width: float = 0.5):
-        if isinstance(n_tilings, bool) or not isinstance(n_tilings, numbers.Integral) or n_tilings < 1:
-            raise ValueError(f"n_tilings must be a positive integer; got {n_tilings!r}")
-        if not isinstance(width, numbers.Real) or not 0 < width <= 4:
-            raise ValueError(f"width must be a number in (0, 4]; got {width!r}")
-        self.n_tilings, self.width = int(n_tilings), float(width)
+        self.n_tilings = check_int("n_tilings", n_tilings)
+        self.width = check_real("width", width, low=0.0, high=4.0, low_open=True)
         self.per_side = int(np.ceil(4 / self.width)) + 1
         self.n_features = self.n_tilings * self.per_side ** 2
         self.offsets = (np.arange(self.n_tilings)[:, None] * np.array([1.0, 3.0]) / self.n_tilings % 1.0) * self.width
@@ -99,16 +96,9 @@ def reach_q_learning(env: PointReach, n_episodes: int, *, her: bool, batch: int 
     """
     if not isinstance(env, PointReach):
         raise TypeError(f"env must be a PointReach; got {type(env).__name__}")
-    for name, v in (("n_episodes", n_episodes), ("batch", batch), ("sweeps", sweeps)):
-        if isinstance(v, bool) or not isinstance(v, numbers.Integral) or v < 1:
-            raise ValueError(f"{name} must be a positive integer; got {v!r}")
-    if isinstance(n_relabel, bool) or not isinstance(n_relabel, numbers.Integral) or n_relabel < 0:
-        raise ValueError(f"n_relabel must be a non-negative integer; got {n_relabel!r}")
-    if not 0 <= epsilon <= 1:
-        raise ValueError(f"epsilon must lie in [0, 1]; got {epsilon}")
-    for name, v in (("alpha", alpha), ("gamma", gamma)):
-        if not 0 < v <= 1:
-            raise ValueError(f"{name} must lie in (0, 1]; got {v}")
+    n_episodes, batch, sweeps = (check_int(k, v) for k, v in (("n_episodes", n_episodes), ("batch", batch), ("sweeps", sweeps)))
+    n_relabel = check_int("n_relabel", n_relabel, low=0)
+    check_rates(epsilon, alpha, gamma)
     g_rng = as_generator(rng)
     tiles = DisplacementTiles() if tiles is None else tiles
     A, T, F = len(ACTIONS), env.max_steps, tiles.n_features
