@@ -1,9 +1,10 @@
-"""Throughput of the batched thesis mountain car against Gymnasium's vector API.
+"""Throughput of the batched thesis mountain car against Gymnasium's single ``MountainCar-v0``.
 
-Ours: ``MountainCarBatch`` steps N cars as one NumPy computation.
-Peer: ``gymnasium.vector.SyncVectorEnv`` of ``MountainCar-v0`` (the same physics,
-the standard way to step N copies).  Both run the same random actions for the same
-number of steps in this process; the ratio is printed last.
+Ours: ``MountainCarBatch`` steps N cars per call (the compiled kernel, and the NumPy
+reference for comparison).  Peer: one ``gymnasium.make("MountainCar-v0")`` stepped in a
+Python loop, resetting when an episode ends — how a single-environment user runs it.
+Both use random actions, in this process; throughput is environment steps per second and
+the ratio printed last is ours (compiled) / peer.
 
     .venv/bin/python benchmarks/bench_mountain_car.py [--envs 100] [--steps 2000]
 """
@@ -25,25 +26,35 @@ def main():
     n, T = args.envs, args.steps
     actions = np.random.default_rng(0).integers(3, size=(T, n))
 
-    ours = MountainCarBatch(n, actions=3, rng=0)
+    def batched(kernel):
+        env = MountainCarBatch(n, actions=3, rng=0, kernel=kernel)
+        env.reset()
+        env.step(actions[0])                                   # compile (numba) outside the timing
 
-    def run_ours():
-        ours.reset()
-        for t in range(T):
-            ours.step(actions[t])
+        def run():
+            env.reset()
+            for t in range(T):
+                env.step(actions[t])
+        return run
 
-    peer = gym.vector.SyncVectorEnv([lambda: gym.make("MountainCar-v0", max_episode_steps=200)] * n)
+    peer = gym.make("MountainCar-v0")
+    flat = actions.ravel()[: 20 * T].tolist()
 
     def run_peer():
         peer.reset(seed=0)
-        for t in range(T):
-            peer.step(actions[t])
+        for a in flat:
+            _, _, terminated, truncated, _ = peer.step(a)
+            if terminated or truncated:
+                peer.reset()
 
-    t_ours, t_peer = best_of(run_ours), best_of(run_peer)
-    steps = n * T
-    print(f"ours  MountainCarBatch        : {steps / t_ours / 1e6:8.3f} M env-steps/s")
-    print(f"peer  gymnasium SyncVectorEnv : {steps / t_peer / 1e6:8.3f} M env-steps/s")
-    print(f"speed-up ours/peer: {t_peer / t_ours:.1f}x")
+    rate_numba = n * T / best_of(batched("numba"))
+    rate_numpy = n * T / best_of(batched("numpy"))
+    rate_peer = len(flat) / best_of(run_peer)
+    print(f"ours  MountainCarBatch({n}), numba kernel : {rate_numba / 1e6:8.3f} M env-steps/s")
+    print(f"ours  MountainCarBatch({n}), NumPy        : {rate_numpy / 1e6:8.3f} M env-steps/s")
+    print(f"peer  gymnasium MountainCar-v0, single    : {rate_peer / 1e6:8.3f} M env-steps/s")
+    print(f"NumPy reference / peer: {rate_numpy / rate_peer:.1f}x")
+    print(f"speed-up ours/peer: {rate_numba / rate_peer:.1f}x")
 
 
 if __name__ == "__main__":

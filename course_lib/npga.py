@@ -44,9 +44,18 @@ import numpy as np
 
 from .rng import as_generator
 
-__all__ = ["SoftmaxNetwork", "NAMES"]
+__all__ = ["SoftmaxNetwork", "NAMES", "sample_from_uniforms"]
 
 NAMES = ("W1", "b1", "W2", "b2")
+
+
+def sample_from_uniforms(probs, uniforms) -> np.ndarray:
+    """Inverse-CDF draws: action ``a`` of each row of ``probs`` (R, O) for uniforms ``u`` (R,).
+
+    ``a`` is the number of cumulative probabilities ``<= u`` (capped at ``O - 1`` against
+    round-off), so ``P(a) = probs[a]``.
+    """
+    return np.minimum((np.cumsum(probs, axis=1) <= np.asarray(uniforms)[:, None]).sum(axis=1), probs.shape[1] - 1)
 
 
 class SoftmaxNetwork:
@@ -80,8 +89,7 @@ class SoftmaxNetwork:
 
     def sample(self, probs, rng):
         """One action per run from (R, O) probabilities."""
-        u = rng.random(self.n_runs)[:, None]
-        return np.minimum((np.cumsum(probs, axis=1) <= u).sum(axis=1), self.n_out - 1)
+        return sample_from_uniforms(probs, rng.random(self.n_runs))
 
     def grad_log_prob(self, y, h, probs, u) -> dict:
         """:math:`\\nabla\\ln\\Pr_u` by back-propagating the soft-max error, eqs. (5.4)-(5.6)."""

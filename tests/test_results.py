@@ -36,3 +36,15 @@ def test_fig6_9_prefix_recomputes_bit_identically(path):
     cached = np.load(RESULTS / "fig6_9.npz")
     again, _ = mc.npga(cfg["n_runs"], 2, alpha=cfg["alpha"], beta=cfg["beta"], rng=rec["seed"])
     np.testing.assert_array_equal(cached["lengths"][:, :3], again)
+
+
+@pytest.mark.parametrize("path", [p for p in RECORDS if p.stem in ("fig6_3", "fig6_4", "fig6_5")], ids=lambda p: p.stem)
+def test_uris_prefix_recomputes_bit_identically(path):
+    from course_lib.experiments import uris
+
+    rec = json.loads(path.read_text())
+    cfg = rec["config"]
+    cached = np.load(RESULTS / f"{rec['figure']}.npz")
+    again, _ = uris.grid(cfg["n_runs"], uris.BIN, alphas=(cfg["alpha"],), betas=tuple(cfg["betas"]), rng=rec["seed"])
+    assert cached["bins"].shape == (len(cfg["betas"]), cfg["n_runs"], cfg["n_episodes"] // uris.BIN)
+    np.testing.assert_array_equal(cached["bins"][:, :, :1], again[0])

@@ -154,6 +154,11 @@ class MountainCarBatch:
     actions : {2, 3}
     max_steps : int
     rng : None, int or numpy.random.Generator
+    kernel : {"numba", "numpy"}
+        ``"numpy"`` steps with :func:`mountain_car_step` (the readable reference);
+        ``"numba"`` (default) with the compiled twin in ``_mountain_car_kernel`` —
+        the same arithmetic in one loop, about 5x faster at 100 cars (same results
+        to round-off, tested).
 
     Attributes
     ----------
@@ -173,9 +178,13 @@ class MountainCarBatch:
     ==================  ==============  =================================================
     """
 
-    def __init__(self, n_envs: int, actions: int = 2, *, max_steps: int = MAX_STEPS, rng=None):
+    def __init__(self, n_envs: int, actions: int = 2, *, max_steps: int = MAX_STEPS, rng=None,
+                 kernel: str = "numba"):
         if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
             raise ValueError(f"n_envs must be a positive integer; got {n_envs!r}")
+        if kernel not in ("numba", "numpy"):
+            raise ValueError(f"kernel must be 'numba' or 'numpy'; got {kernel!r}")
+        self.kernel = kernel
         self.single = MountainCar(actions, max_steps=max_steps)  # validates actions/max_steps
         self.n_envs, self.thrusts, self.max_steps = int(n_envs), self.single.thrusts, self.single.max_steps
         self.single_observation_space = self.single.observation_space
@@ -204,6 +213,8 @@ class MountainCarBatch:
     def step(self, actions):
         if self.p is None:
             raise RuntimeError("call reset() before step()")
+        if self.kernel == "numba":
+            return self._step_compiled(actions)
         actions = check_batch_actions(actions, self.n_envs, len(self.thrusts))
         self.p, self.v, terminated = mountain_car_step(self.p, self.v, self.thrusts[actions])
         self.t += 1
@@ -216,3 +227,25 @@ class MountainCarBatch:
             self.p[done], self.v[done] = self._sample_starts(int(done.sum()))
             self.t[done] = 0
         return np.stack([self.p, self.v], axis=1), reward, terminated, truncated, info
+
+    def _step_compiled(self, actions):
+        from ._mountain_car_kernel import step_kernel
+
+        a = np.asarray(actions)
+        if a.shape != (self.n_envs,) or a.dtype.kind not in "iu":
+            check_batch_actions(a, self.n_envs, len(self.thrusts))            # raises, with the standard message
+        n = self.n_envs
+        obs, reward, lengths = np.empty((n, 2)), np.empty(n), np.empty(n, dtype=np.int64)
+        terminated, truncated = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
+        n_done = step_kernel(self.p, self.v, self.t, a, self.thrusts, self.max_steps, obs, reward, terminated,
+                             truncated, lengths)
+        if n_done < 0:
+            check_batch_actions(a, self.n_envs, len(self.thrusts))            # raises: an action out of range
+        info = {"final_obs": obs, "episode_length": lengths}
+        if n_done:
+            obs = obs.copy()
+            done = terminated | truncated
+            self.p[done], self.v[done] = self._sample_starts(n_done)
+            self.t[done] = 0
+            obs[done, 0], obs[done, 1] = self.p[done], self.v[done]
+        return obs if n_done else obs.copy(), reward, terminated, truncated, info

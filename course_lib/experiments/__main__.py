@@ -2,6 +2,11 @@
 
     python -m course_lib.experiments fig6_8 --scale paper     # Q-learning on mountain car, 100 runs, 1e7 iterations
     python -m course_lib.experiments fig6_9 --scale paper     # NPGA on mountain car, 100 runs, 1e5 iterations
+    python -m course_lib.experiments fig6_4 --scale paper     # NPGA on URIS, alpha = 1e-5, three betas, 100 runs, 1e5 episodes
+
+Figures 6.3, 6.4 and 6.5 are the three rows (alpha = 1e-6, 1e-5, 1e-4) of the alpha x beta
+grid; each runs its three betas as joblib jobs (``--jobs``).  Figure 6.6 is drawn from the
+trained weights that ``fig6_4`` records.
 
 Writes ``results/<figure>.npz`` (compressed arrays) and ``results/<figure>.json`` (command,
 seed, commit, date, wall time, scale, parameters).  ``--scale default`` runs the notebook's
@@ -20,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from . import mountain_car as mc
+from . import uris
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 
@@ -37,6 +43,20 @@ FIGURES = {
         "seed": 20261210,
     },
 }
+for _fig, _alpha, _seed in (("fig6_3", 1e-6, 20261213), ("fig6_4", 1e-5, 20261214), ("fig6_5", 1e-4, 20261215)):
+    FIGURES[_fig] = {
+        "what": f"NPGA 4-3-4 on URIS target following (thesis Figure {_fig[3:].replace('_', '.')}): total reward "
+                f"per episode in bins of 50, alpha = {_alpha:g}, beta in {list(uris.BETAS)}",
+        "default": {"n_runs": 10, "n_episodes": 400, "alpha": _alpha, "betas": list(uris.BETAS)},
+        "paper": {"n_runs": 100, "n_episodes": 100_000, "alpha": _alpha, "betas": list(uris.BETAS)},
+        "seed": _seed,
+    }
+
+
+def run_uris(cfg, seed, progress, n_jobs=-1):
+    bins, params = uris.grid(cfg["n_runs"], cfg["n_episodes"], alphas=(cfg["alpha"],), betas=tuple(cfg["betas"]),
+                             rng=seed, n_jobs=n_jobs, progress=progress)
+    return {"bins": bins[0], "betas": np.asarray(cfg["betas"]), **{f"params_{k}": v[0] for k, v in params.items()}}
 
 
 def run_fig6_9(cfg, seed, progress):
@@ -50,7 +70,7 @@ def run_fig6_8(cfg, seed, progress):
     return {"lengths": lengths, "checkpoints": np.asarray(cfg["checkpoints"])}
 
 
-RUNNERS = {"fig6_8": run_fig6_8, "fig6_9": run_fig6_9}
+RUNNERS = {"fig6_8": run_fig6_8, "fig6_9": run_fig6_9, "fig6_3": run_uris, "fig6_4": run_uris, "fig6_5": run_uris}
 
 
 def _commit() -> str:
@@ -66,14 +86,20 @@ def main(argv=None) -> int:
     ap.add_argument("figure", choices=sorted(FIGURES))
     ap.add_argument("--scale", choices=("default", "paper"), default="paper")
     ap.add_argument("--save", action="store_true", help="also record a default-scale run")
+    ap.add_argument("--jobs", type=int, default=-1, help="joblib workers for the URIS grid (default: all cores)")
     args = ap.parse_args(argv)
     spec = FIGURES[args.figure]
     cfg, seed = spec[args.scale], spec["seed"]
     from tqdm.auto import tqdm
-    total = cfg["checkpoints"][-1] if "checkpoints" in cfg else cfg["n_phases"]
+    if "checkpoints" in cfg:
+        total, unit, extra = cfg["checkpoints"][-1], "it", {}
+    elif "betas" in cfg:
+        total, unit, extra = len(cfg["betas"]), "setting", {"n_jobs": args.jobs}
+    else:
+        total, unit, extra = cfg["n_phases"], "phase", {}
     t0 = time.perf_counter()
-    with tqdm(total=total, desc=f"{args.figure} ({args.scale})", unit="it") as bar:
-        arrays = RUNNERS[args.figure](cfg, seed, bar)
+    with tqdm(total=total, desc=f"{args.figure} ({args.scale})", unit=unit) as bar:
+        arrays = RUNNERS[args.figure](cfg, seed, bar, **extra)
     wall = time.perf_counter() - t0
     if args.scale == "paper" or args.save:
         RESULTS.mkdir(exist_ok=True)
