@@ -41,6 +41,34 @@ def test_mountain_car_batch_seeded():
     np.testing.assert_array_equal(run(2), run(2))
 
 
+def test_compiled_step_equals_numpy_reference_step_by_step():
+    actions = np.random.default_rng(3).integers(3, size=(1500, 50))
+    runs = {}
+    for kernel in ("numpy", "numba"):
+        b = MountainCarBatch(50, actions=3, rng=9, kernel=kernel)
+        out = [b.reset()[0]]
+        for a in actions:
+            obs, r, term, trunc, info = b.step(a)
+            out.append((obs, r, term, trunc, info["final_obs"], info["episode_length"]))
+        runs[kernel] = out
+    n_ends = 0
+    for ref, fast in zip(runs["numpy"][1:], runs["numba"][1:]):
+        for x, y in zip(ref, fast):
+            assert x.dtype == y.dtype and x.shape == y.shape
+            np.testing.assert_allclose(y, x, rtol=0, atol=1e-15)
+        n_ends += int((ref[2] | ref[3]).sum())
+    assert n_ends > 100                       # episodes ended and restarted, so auto-reset was compared too
+
+
+def test_compiled_step_returns_fresh_arrays():
+    b = MountainCarBatch(4, rng=0)
+    b.reset()
+    obs, *_, info = b.step(np.ones(4, dtype=int))
+    assert obs is not info["final_obs"] and not np.shares_memory(obs, b.p)
+    obs2, *_ = b.step(np.ones(4, dtype=int))
+    assert not np.shares_memory(obs, obs2)
+
+
 def test_tabular_batch_next_state_frequencies_match_P():
     env = GridWorld(DEFAULT_MAP, slip=0.4)
     n = 20000
@@ -103,8 +131,9 @@ def test_tabular_batch_validation(kwargs, msg):
         TabularBatchEnv(**base)
 
 
-def test_batch_step_validation():
-    b = MountainCarBatch(3)
+@pytest.mark.parametrize("kernel", ["numba", "numpy"])
+def test_batch_step_validation(kernel):
+    b = MountainCarBatch(3, kernel=kernel)
     with pytest.raises(RuntimeError, match="call reset"):
         b.step(np.zeros(3, int))
     b.reset(seed=0)
@@ -114,5 +143,11 @@ def test_batch_step_validation():
         b.step(np.array([0, 1, 5]))
     with pytest.raises(ValueError, match=r"state must have shape \(n_envs, 2\)"):
         b.reset(state=np.zeros((2, 2)))
+    with pytest.raises(ValueError, match=r"actions must lie in \[0, 2\)"):
+        b.step(np.array([-1, 0, 0]))
+    with pytest.raises(ValueError, match=r"actions must be an integer array"):
+        b.step(np.array([0.0, 1.0, 1.0]))
     with pytest.raises(ValueError, match="n_envs must be a positive integer"):
         MountainCarBatch(0)
+    with pytest.raises(ValueError, match="kernel must be"):
+        MountainCarBatch(2, kernel="fortran")

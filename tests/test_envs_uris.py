@@ -63,3 +63,17 @@ def test_bad_inputs():
     env = URISTargetFollowing()
     with pytest.raises(RuntimeError, match="reset"):
         env.step(0)
+
+
+def test_half_sets_the_start_geometry():
+    from course_lib.envs.uris import URISBatch
+
+    b = URISBatch(64, variant="fixed", half=3.0, rng=0)
+    b.reset()
+    np.testing.assert_array_equal(np.abs(b.pose[:, :2]), 3.0)
+    r = URISBatch(64, variant="random", half=2.0, rng=0)
+    r.reset()
+    assert np.abs(r.pose[:, :2]).max() <= 2.0 and np.abs(r.target).max() <= 2.0
+    for bad in (0.0, -1.0, "20", True):
+        with pytest.raises(ValueError, match="half"):
+            URISBatch(2, half=bad)

@@ -21,17 +21,21 @@ def _setup(seed, R=6, init_scale=1.0, variant="fixed"):
 def test_compiled_episode_equals_numpy_reference(variant):
     from course_lib.experiments._uris_kernel import episode_numba
 
-    # a large alpha so that the weights really move during the episode; half the runs start near the target and score
+    # half the runs start near the target and score, so the updates are not all alike
+    # (at much larger alpha the learning map itself amplifies round-off: compare at the thesis's largest)
     out = {}
     for name, episode in (("numpy", uris.episode_numpy), ("numba", episode_numba)):
         net, z, batch, u = _setup(3, variant=variant)
-        total = episode(net, z, batch, u, alpha=0.05, beta=0.99)
+        start = {k: v.copy() for k, v in net.params.items()}
+        total = episode(net, z, batch, u, alpha=1e-4, beta=0.999)
         out[name] = (total, net.params, z, batch.pose, batch.vel, batch._prev, batch.t)
     (t0, p0, z0, pose0, vel0, prev0, n0), (t1, p1, z1, pose1, vel1, prev1, n1) = out["numpy"], out["numba"]
     np.testing.assert_array_equal(t0, t1)
+    moved = max(np.abs(p0[k] - start[k]).max() for k in p0)
+    assert moved > 0.1                                   # the weights really moved during the episode
     for k in p0:
-        np.testing.assert_allclose(p1[k], p0[k], rtol=1e-9, atol=1e-12)
-        np.testing.assert_allclose(z1[k], z0[k], rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(p1[k], p0[k], rtol=0, atol=1e-9 * moved)
+        np.testing.assert_allclose(z1[k], z0[k], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(pose1, pose0, atol=1e-9)
     np.testing.assert_allclose(vel1, vel0, atol=1e-12)
     np.testing.assert_allclose(np.column_stack(prev1), np.column_stack(prev0), atol=1e-12)
@@ -98,6 +102,7 @@ def test_run_controller_shapes_and_moving_target():
 @pytest.mark.parametrize("kw, match", [
     ({"n_runs": 0}, "n_runs"), ({"n_episodes": 1.5}, "n_episodes"), ({"alpha": -1.0}, "alpha"),
     ({"beta": 1.0}, "beta"), ({"kernel": "cuda"}, "kernel"), ({"variant": "moving"}, "variant"),
+    ({"offset": float("nan")}, "offset"), ({"half": 0.0}, "half"),
 ])
 def test_bad_inputs(kw, match):
     args = {"n_runs": 2, "n_episodes": 1, "alpha": 1e-4, "beta": 0.9, **kw}

@@ -62,7 +62,10 @@ def _wrap(a):
 
 
 class URISBatch:
-    """``n`` URIS vehicles at once; synchronous 500-step episodes.
+    r"""``n`` URIS vehicles at once; synchronous 500-step episodes.
+
+    ``half`` is the start geometry's scale: the corners :math:`(\pm h, \pm h)` of the fixed
+    variant, the box :math:`[-h, h]^2` of the random one (the thesis: 20 m).
 
     ``reset(rng)`` -> observations (n, 4); ``step(actions)`` -> observations, rewards (n,),
     ``episode_over`` (bool, the same for all runs).  State arrays: ``pose`` (n, 3) =
@@ -70,14 +73,16 @@ class URISBatch:
     """
 
     def __init__(self, n: int, *, variant: str = "fixed", params: str = "corrected", surge_force: float = 60.0,
-                 yaw_torque: float = 2.0, substeps: int = SUBSTEPS, rng=None):
+                 yaw_torque: float = 2.0, substeps: int = SUBSTEPS, half: float = HALF, rng=None):
         if variant not in ("fixed", "random"):
             raise ValueError(f"variant must be 'fixed' or 'random'; got {variant!r}")
         if not (surge_force > 0 and yaw_torque > 0):
             raise ValueError("surge_force and yaw_torque must be positive")
         if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
             raise ValueError(f"substeps must be a positive integer; got {substeps!r}")
-        self.n, self.variant, self.substeps = int(n), variant, substeps
+        if isinstance(half, bool) or not isinstance(half, (int, float)) or not half > 0:
+            raise ValueError(f"half (the start box's half-width, m) must be a positive number; got {half!r}")
+        self.n, self.variant, self.substeps, self.half = int(n), variant, substeps, float(half)
         self.p = uris_parameters(params)
         self.forces = np.array([[surge_force, 0.0], [-surge_force, 0.0], [0.0, yaw_torque], [0.0, -yaw_torque]])
         self.rng = as_generator(rng)
@@ -98,11 +103,11 @@ class URISBatch:
         n = self.n
         if self.variant == "fixed":
             corner = g.integers(4, size=n)
-            xy = HALF * np.stack([np.where(corner % 2, 1.0, -1.0), np.where(corner // 2, 1.0, -1.0)], axis=1)
+            xy = self.half * np.stack([np.where(corner % 2, 1.0, -1.0), np.where(corner // 2, 1.0, -1.0)], axis=1)
             self.target = np.zeros((n, 2))
         else:
-            xy = g.uniform(-HALF, HALF, (n, 2))
-            self.target = g.uniform(-HALF, HALF, (n, 2))
+            xy = g.uniform(-self.half, self.half, (n, 2))
+            self.target = g.uniform(-self.half, self.half, (n, 2))
         self.pose = np.column_stack([xy, g.uniform(-np.pi, np.pi, n)])
         self.vel = np.zeros((n, 2))
         self.t = 0

@@ -28,12 +28,13 @@ def _wrap(a):
 
 @njit(cache=True)
 def episode_kernel(W1, b1, W2, b2, zW1, zb1, zW2, zb2, pose, vel, target, prev, uniforms, forces, dyn,
-                   alpha, beta, substeps, total):
+                   alpha, beta, offset, substeps, total):
     """One episode for every run, in place.  Shapes: ``W1`` (R, H, I), ``b1`` (R, H),
     ``W2`` (R, O, H), ``b2`` (R, O) and traces alike; ``pose`` (R, 3), ``vel`` (R, 2),
     ``target`` (R, 2), ``prev`` (R, 2) = (distance, heading error) before the last step,
     ``uniforms`` (T, R), ``forces`` (O, 2), ``dyn`` (2, 4) = rows (alpha, beta, gamma, delta)
-    of surge and yaw, ``total`` (R,) receives the episode's reward."""
+    of surge and yaw, ``offset`` is added to the reward in (5.7) only, ``total`` (R,) receives
+    the episode's (task) reward."""
     R, H, I = W1.shape
     O = W2.shape[1]
     T = uniforms.shape[0]
@@ -104,7 +105,7 @@ def episode_kernel(W1, b1, W2, b2, zW1, zb1, zW2, zb2, pose, vel, target, prev, 
             reward = 0.0 if math.sqrt(dx * dx + dy * dy) <= RADIUS else -1.0
             acc += reward
             # trace (5.2) and update (5.7)
-            step = alpha * reward
+            step = alpha * (reward + offset)
             for j in range(H):
                 for i in range(I):
                     zW1[r, j, i] = beta * zW1[r, j, i] + dh[j] * y[i]
@@ -123,7 +124,7 @@ def episode_kernel(W1, b1, W2, b2, zW1, zb1, zW2, zb2, pose, vel, target, prev, 
         total[r] = acc
 
 
-def episode_numba(net, z, batch, uniforms, *, alpha: float, beta: float):
+def episode_numba(net, z, batch, uniforms, *, alpha: float, beta: float, offset: float = 0.0):
     """Drop-in replacement for :func:`~course_lib.experiments.uris.episode_numpy` (same arguments and result)."""
     uniforms = np.ascontiguousarray(uniforms, dtype=float)
     if uniforms.shape != (EPISODE_STEPS, batch.n):
@@ -133,7 +134,7 @@ def episode_numba(net, z, batch, uniforms, *, alpha: float, beta: float):
     prev = np.column_stack(batch._prev)
     total = np.empty(batch.n)
     episode_kernel(P["W1"], P["b1"], P["W2"], P["b2"], z["W1"], z["b1"], z["W2"], z["b2"], batch.pose, batch.vel,
-                   batch.target, prev, uniforms, batch.forces, dyn, float(alpha), float(beta), int(batch.substeps), total)
+                   batch.target, prev, uniforms, batch.forces, dyn, float(alpha), float(beta), float(offset), int(batch.substeps), total)
     batch._prev = (prev[:, 0].copy(), prev[:, 1].copy())
     batch.t += EPISODE_STEPS
     return total

@@ -48,7 +48,8 @@ BIN = 50
 """Episodes per bin in Figures 6.3-6.5."""
 
 
-def episode_numpy(net: SoftmaxNetwork, z: dict, batch: URISBatch, uniforms, *, alpha: float, beta: float):
+def episode_numpy(net: SoftmaxNetwork, z: dict, batch: URISBatch, uniforms, *, alpha: float, beta: float,
+                  offset: float = 0.0):
     """One learning episode for every run (readable reference).  ``batch`` must have been reset.
 
     Parameters
@@ -61,6 +62,9 @@ def episode_numpy(net: SoftmaxNetwork, z: dict, batch: URISBatch, uniforms, *, a
         ``R`` vehicles, just reset.
     uniforms : ndarray, shape (500, R)
         The uniform numbers the action draws use.
+    offset : float
+        Added to every reward in the update (5.7) only — a constant baseline of ``-offset``.
+        The thesis: 0.
 
     Returns
     -------
@@ -74,7 +78,7 @@ def episode_numpy(net: SoftmaxNetwork, z: dict, batch: URISBatch, uniforms, *, a
         u = sample_from_uniforms(probs, uniforms[t])
         grad = net.grad_log_prob(obs, h, probs, u)
         obs, r, _ = batch.step(u)
-        new_z = net.olpomdp_step(z, grad, r, alpha=alpha, beta=beta)
+        new_z = net.olpomdp_step(z, grad, r + offset, alpha=alpha, beta=beta)
         for k in z:
             z[k][...] = new_z[k]
         total += r
@@ -91,7 +95,8 @@ def _episode(kernel: str):
 
 
 def npga_uris(n_runs: int, n_episodes: int, *, alpha: float, beta: float, variant: str = "fixed",
-              init_scale: float = 0.1, kernel: str = "numba", rng=None, progress=None):
+              half: float = 20.0, offset: float = 0.0, init_scale: float = 0.1, kernel: str = "numba", rng=None,
+              progress=None):
     """NPGA learning the target-following task: total reward of every episode of every run.
 
     Parameters
@@ -101,6 +106,10 @@ def npga_uris(n_runs: int, n_episodes: int, *, alpha: float, beta: float, varian
         Step size of (5.7) and trace decay of (5.2).
     variant : {"fixed", "random"}
         Section 6.1.4's fixed target with four starts (Figures 6.3-6.5), or 6.1.1's random one.
+    half : float
+        Start geometry (m): corners at (+-half, +-half), or the box [-half, half]^2 (thesis: 20).
+    offset : float
+        Reward offset in the update only (see :func:`episode_numpy`); the thesis's algorithm is 0.
     init_scale : float
         Standard deviation of the initial weights (biases start at 0).
     kernel : {"numba", "numpy"}
@@ -119,16 +128,18 @@ def npga_uris(n_runs: int, n_episodes: int, *, alpha: float, beta: float, varian
     R, n_episodes = check_int("n_runs", n_runs), check_int("n_episodes", n_episodes)
     alpha = check_real("alpha", alpha, low=0.0)
     beta = check_real("beta", beta, low=0.0, high=1.0, high_open=True)
+    offset = check_real("offset", offset)
     episode = _episode(kernel)
     init_seed, env_seed, act_seed = spawn_seeds(rng, 3)
     net = SoftmaxNetwork(4, 3, 4, n_runs=R, init_scale=init_scale, rng=np.random.default_rng(init_seed))
-    batch = URISBatch(R, variant=variant, rng=np.random.default_rng(env_seed))
+    batch = URISBatch(R, variant=variant, half=half, rng=np.random.default_rng(env_seed))
     g_act = np.random.default_rng(act_seed)
     z = net.zeros_like()
     out = np.empty((R, n_episodes), dtype=np.int16)
     for ep in range(n_episodes):
         batch.reset()
-        out[:, ep] = episode(net, z, batch, g_act.random((EPISODE_STEPS, R)), alpha=alpha, beta=beta)
+        out[:, ep] = episode(net, z, batch, g_act.random((EPISODE_STEPS, R)), alpha=alpha, beta=beta,
+                              offset=offset)
         net.check_finite((ep + 1) * EPISODE_STEPS)
         if progress is not None:
             progress.update(1)
