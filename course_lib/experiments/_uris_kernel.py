@@ -27,6 +27,17 @@ def _wrap(a):
 
 
 @njit(cache=True)
+def _trace_and_update(W, b, zW, zb, delta, x, beta, step):
+    """One layer's (5.2) and (5.7): its score is ``delta`` (outer) ``x`` for ``W`` and ``delta`` for ``b``."""
+    for j in range(W.shape[0]):
+        for i in range(W.shape[1]):
+            zW[j, i] = beta * zW[j, i] + delta[j] * x[i]
+            W[j, i] = W[j, i] + step * zW[j, i]
+        zb[j] = beta * zb[j] + delta[j]
+        b[j] = b[j] + step * zb[j]
+
+
+@njit(cache=True)
 def episode_kernel(W1, b1, W2, b2, zW1, zb1, zW2, zb2, pose, vel, target, prev, uniforms, forces, dyn,
                    alpha, beta, offset, substeps, total):
     """One episode for every run, in place.  Shapes: ``W1`` (R, H, I), ``b1`` (R, H),
@@ -106,18 +117,8 @@ def episode_kernel(W1, b1, W2, b2, zW1, zb1, zW2, zb2, pose, vel, target, prev, 
             acc += reward
             # trace (5.2) and update (5.7)
             step = alpha * (reward + offset)
-            for j in range(H):
-                for i in range(I):
-                    zW1[r, j, i] = beta * zW1[r, j, i] + dh[j] * y[i]
-                    W1[r, j, i] = W1[r, j, i] + step * zW1[r, j, i]
-                zb1[r, j] = beta * zb1[r, j] + dh[j]
-                b1[r, j] = b1[r, j] + step * zb1[r, j]
-            for k in range(O):
-                for j in range(H):
-                    zW2[r, k, j] = beta * zW2[r, k, j] + e[k] * h[j]
-                    W2[r, k, j] = W2[r, k, j] + step * zW2[r, k, j]
-                zb2[r, k] = beta * zb2[r, k] + e[k]
-                b2[r, k] = b2[r, k] + step * zb2[r, k]
+            _trace_and_update(W1[r], b1[r], zW1[r], zb1[r], dh, y, beta, step)          # hidden layer
+            _trace_and_update(W2[r], b2[r], zW2[r], zb2[r], e, h, beta, step)           # output layer
         pose[r, 0], pose[r, 1], pose[r, 2] = x, yy, psi
         vel[r, 0], vel[r, 1] = vx, vpsi
         prev[r, 0], prev[r, 1] = pd, pe
