@@ -48,7 +48,7 @@ class Weightlifter:
         self.via = np.array(via)
 
     def gravity(self, q):
-        """:math:`G_i(q) = g\sum_{k\ge i}\cos(q_1+\dots+q_k)M_k` with :math:`M_k = \sum_{j\ge k}m_j` (the sums swapped); (B, 3)."""
+        r""":math:`G_i(q) = g\sum_{k\ge i}\cos(q_1+\dots+q_k)M_k` with :math:`M_k = \sum_{j\ge k}m_j` (the sums swapped); (B, 3)."""
         c = np.cos(np.cumsum(q, axis=1)) * self.M
         return self.g * np.flip(np.cumsum(np.flip(c, 1), 1), 1)
 
