@@ -121,3 +121,12 @@ def test_compiled_episode_rejects_wrong_uniforms():
 def test_divergence_is_reported():
     with pytest.raises(FloatingPointError, match="diverged"):
         uris.npga_uris(2, 3, alpha=1e308, beta=0.99, rng=0, init_scale=1.0, variant="random")
+
+
+def test_grid_follows_the_joblib_backend_switch():
+    import joblib
+
+    ref, _ = uris.grid(2, 50, alphas=(1e-4,), betas=(0.9, 0.99), rng=5, n_jobs=2)
+    with joblib.parallel_config(backend="threading"):       # what a Dask/Ray user changes, with their backend name
+        threaded, _ = uris.grid(2, 50, alphas=(1e-4,), betas=(0.9, 0.99), rng=5, n_jobs=2)
+    np.testing.assert_array_equal(ref, threaded)
