@@ -242,10 +242,10 @@ class MountainCarBatch:
         if n_done < 0:
             check_batch_actions(a, self.n_envs, len(self.thrusts))            # raises: an action out of range
         info = {"final_obs": obs, "episode_length": lengths}
+        obs = obs.copy()
         if n_done:
-            obs = obs.copy()
-            done = terminated | truncated
-            self.p[done], self.v[done] = self._sample_starts(n_done)
-            self.t[done] = 0
-            obs[done, 0], obs[done, 1] = self.p[done], self.v[done]
-        return obs if n_done else obs.copy(), reward, terminated, truncated, info
+            done = np.flatnonzero(lengths)                                    # the same copies, in the same order
+            p0, v0 = self._sample_starts(n_done)
+            self.p[done], self.v[done], self.t[done] = p0, v0, 0
+            obs[done, 0], obs[done, 1] = p0, v0
+        return obs, reward, terminated, truncated, info
