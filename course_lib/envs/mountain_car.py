@@ -157,7 +157,7 @@ class MountainCarBatch:
     kernel : {"numba", "numpy"}
         ``"numpy"`` steps with :func:`mountain_car_step` (the readable reference);
         ``"numba"`` (default) with the compiled twin in ``_mountain_car_kernel`` —
-        the same arithmetic in one loop, about 5x faster at 100 cars (same results
+        the same arithmetic in one loop, about 4x faster at 100 cars (same results
         to round-off, tested).
 
     Attributes

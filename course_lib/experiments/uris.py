@@ -113,7 +113,8 @@ def npga_uris(n_runs: int, n_episodes: int, *, alpha: float, beta: float, varian
     init_scale : float
         Standard deviation of the initial weights (biases start at 0).
     kernel : {"numba", "numpy"}
-        Which implementation of an episode to use (same results; numba is ~100x faster).
+        Which implementation of an episode to use (the same results to round-off; numba is
+        about 10x faster at 100 runs, see ``benchmarks/bench_uris.py``).
     rng : None, int, SeedSequence or Generator
         Split into independent streams for initial weights, resets and action draws.
     progress : object with ``update(n)``, optional
