@@ -130,3 +130,24 @@ def test_grid_follows_the_joblib_backend_switch():
     with joblib.parallel_config(backend="threading"):       # what a Dask/Ray user changes, with their backend name
         threaded, _ = uris.grid(2, 50, alphas=(1e-4,), betas=(0.9, 0.99), rng=5, n_jobs=2)
     np.testing.assert_array_equal(ref, threaded)
+
+
+def test_kernel_flushes_vanishing_traces_without_changing_any_weight():
+    from course_lib.experiments._uris_kernel import TINY, episode_numba
+
+    out = {}
+    for name, episode in (("numpy", uris.episode_numpy), ("numba", episode_numba)):
+        net, z, batch, u = _setup(4, R=8)
+        for k in z:
+            z[k][...] = 1e-300                          # a trace that has decayed almost to nothing
+        net.params["W1"] *= 1e3                          # saturated hidden units: their scores are 0
+        net.params["b1"] += 0.5                          # (weights of ordinary size: the claim is about those)
+        net.params["b2"] += 0.5
+        net.params["b2"][:, 0] += 1e3                    # a saturated soft-max: action 0, errors ~ 0
+        episode(net, z, batch, u, alpha=1e-4, beta=0.999)
+        out[name] = (net.params, z)
+    (p0, z0), (p1, z1) = out["numpy"], out["numba"]
+    flushed = np.abs(z0["b1"]) < TINY
+    assert flushed.any() and (z1["b1"][flushed] == 0).all() and (z0["b1"][flushed] != 0).all()
+    for k in p0:
+        np.testing.assert_array_equal(p1[k], p0[k])

@@ -6,6 +6,13 @@ the observation, the 4-3-4 network's forward pass (5.3), the back-propagated sco
 that numba compiles it to a loop without temporary arrays.  Runs are independent, so
 the run loop is the outer one.  ``tests/test_experiments_uris.py`` checks it against the
 reference on the same random numbers.
+
+One deliberate difference: trace components smaller than ``TINY`` = 1e-280 are set to 0.
+A saturated soft-max unit's trace decays like :math:`\beta^t` into the subnormal range
+(after ~10^3 episodes at :math:`\beta = 0.999`), where every floating-point operation is
+many times slower — measured: the cost per run-step doubles.  Such a component changes no
+weight (``alpha * r * z`` is far below half an ulp of any weight larger than ~1e-260), so
+the weights and rewards are the same either way.
 """
 from __future__ import annotations
 
@@ -19,6 +26,7 @@ from ..envs.uris import DT, EPISODE_STEPS, RADIUS
 __all__ = ["episode_numba", "episode_kernel"]
 
 TWO_PI = 2.0 * math.pi
+TINY = 1e-280
 
 
 @njit(cache=True)
@@ -27,13 +35,19 @@ def _wrap(a):
 
 
 @njit(cache=True)
+def _flush(v):
+    """``v``, or 0 if ``|v| < TINY`` (see the module docstring)."""
+    return 0.0 if abs(v) < TINY else v
+
+
+@njit(cache=True)
 def _trace_and_update(W, b, zW, zb, delta, x, beta, step):
     """One layer's (5.2) and (5.7): its score is ``delta`` (outer) ``x`` for ``W`` and ``delta`` for ``b``."""
     for j in range(W.shape[0]):
         for i in range(W.shape[1]):
-            zW[j, i] = beta * zW[j, i] + delta[j] * x[i]
+            zW[j, i] = _flush(beta * zW[j, i] + delta[j] * x[i])
             W[j, i] = W[j, i] + step * zW[j, i]
-        zb[j] = beta * zb[j] + delta[j]
+        zb[j] = _flush(beta * zb[j] + delta[j])
         b[j] = b[j] + step * zb[j]
 
 
