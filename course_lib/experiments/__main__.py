@@ -97,6 +97,7 @@ def main(argv=None) -> int:
         total, unit, extra = len(cfg["betas"]), "setting", {"n_jobs": args.jobs}
     else:
         total, unit, extra = cfg["n_phases"], "phase", {}
+    commit = _commit()                          # the code that runs: read before, not after, the run
     t0 = time.perf_counter()
     with tqdm(total=total, desc=f"{args.figure} ({args.scale})", unit=unit) as bar:
         arrays = RUNNERS[args.figure](cfg, seed, bar, **extra)
@@ -106,7 +107,7 @@ def main(argv=None) -> int:
         np.savez_compressed(RESULTS / f"{args.figure}.npz", **arrays)
         record = {"figure": args.figure, "what": spec["what"], "scale": args.scale,
                   "command": "python -m course_lib.experiments " + " ".join(sys.argv[1:] if argv is None else argv),
-                  "seed": seed, "config": cfg, "commit": _commit(),
+                  "seed": seed, "config": cfg, "commit": commit,
                   "date": datetime.now(timezone.utc).isoformat(timespec="seconds"), "wall_time_s": round(wall, 1)}
         (RESULTS / f"{args.figure}.json").write_text(json.dumps(record, indent=2) + "\n")
         print(f"wrote results/{args.figure}.npz and .json ({wall:.0f} s)")
