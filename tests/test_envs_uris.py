@@ -65,6 +65,25 @@ def test_bad_inputs():
         env.step(0)
 
 
+def test_set_target_restarts_the_derivative_inputs():
+    b = URISBatch(3, variant="random", rng=4)
+    b.reset()
+    for _ in range(20):
+        b.step(np.zeros(3, dtype=int))                  # moving: the derivative inputs are non-zero
+    new = np.array([[5.0, 5.0], [-5.0, 0.0], [0.0, 19.0]])
+    obs = b.set_target(new)
+    np.testing.assert_array_equal(b.target, new)
+    np.testing.assert_allclose(obs[:, 0], np.hypot(*(new - b.pose[:, :2]).T))
+    np.testing.assert_array_equal(obs[:, 2:], 0.0)      # the jump is not read as a rate of change
+    obs2, _, _ = b.step(np.zeros(3, dtype=int))
+    np.testing.assert_allclose(obs2[:, 2], (obs2[:, 0] - obs[:, 0]) / 0.1)
+    for bad in (np.zeros((2, 2)), np.full((3, 2), np.nan)):
+        with pytest.raises(ValueError, match="target"):
+            b.set_target(bad)
+    with pytest.raises(RuntimeError, match="reset"):
+        URISBatch(1).set_target(np.zeros((1, 2)))
+
+
 def test_half_sets_the_start_geometry():
     from course_lib.envs.uris import URISBatch
 

@@ -12,8 +12,9 @@ def _setup(seed, R=6, init_scale=1.0, variant="fixed"):
     net = SoftmaxNetwork(4, 3, 4, n_runs=R, init_scale=init_scale, rng=g)
     batch = URISBatch(R, variant=variant, rng=g)
     batch.reset()
-    batch.target[::2] = batch.pose[::2, :2] + g.uniform(-1.5, 1.5, (len(batch.target[::2]), 2))   # some runs start near
-    batch._prev = batch._observe()
+    target = batch.target.copy()
+    target[::2] = batch.pose[::2, :2] + g.uniform(-1.5, 1.5, (len(target[::2]), 2))   # some runs start near
+    batch.set_target(target)
     return net, net.zeros_like(), batch, g.random((EPISODE_STEPS, R))
 
 
@@ -97,6 +98,26 @@ def test_run_controller_shapes_and_moving_target():
     poses, targets, rewards = uris.run_controller(net.params, batch, 30, rng=1, retarget_every=10)
     assert poses.shape == (31, 2, 3) and targets.shape == (31, 2, 2) and rewards.shape == (30, 2)
     assert not np.array_equal(targets[11], targets[10]) and np.array_equal(targets[10], targets[0])   # moved before step 10
+
+
+def test_run_controller_takes_a_function_and_shares_the_target_jumps():
+    _, net = uris.npga_uris(3, 1, alpha=0.0, beta=0.9, rng=2)
+    runs = {}
+    for name, policy in (("network", net.params), ("forward", lambda obs, b: np.zeros(b.n, dtype=int))):
+        batch = URISBatch(3, variant="random", rng=5)
+        batch.reset()
+        runs[name] = uris.run_controller(policy, batch, 25, rng=7, retarget_every=10)
+    np.testing.assert_array_equal(runs["network"][1], runs["forward"][1])      # same seed: same target jumps
+    poses = runs["forward"][0]
+    assert np.all(np.diff(np.hypot(*np.diff(poses[:, :, :2], axis=0).transpose(2, 0, 1)), axis=0) >= -1e-12)  # forward only speeds up
+    again = URISBatch(3, variant="random", rng=5)
+    again.reset()
+    for got, want in zip(uris.run_controller(net.params, again, 25, rng=7, retarget_every=10), runs["network"]):
+        np.testing.assert_array_equal(got, want)                               # seeded: bit-identical
+    with pytest.raises(TypeError, match="policy"):
+        uris.run_controller([1, 2], again, 5)
+    with pytest.raises(ValueError, match="n_steps"):
+        uris.run_controller(net.params, again, 0)
 
 
 @pytest.mark.parametrize("kw, match", [

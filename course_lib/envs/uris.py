@@ -114,6 +114,22 @@ class URISBatch:
         self._prev = self._observe()
         return self.observation()
 
+    def set_target(self, xy):
+        """Move every vehicle's target to ``xy`` (n, 2) and return the observations (n, 4).
+
+        The derivative inputs restart from the new target (the distance and heading error
+        are re-read as "previous"), so the jump itself does not appear as a huge rate of
+        change of distance; this is how Figure 6.6's target jumps are applied.
+        """
+        xy = np.asarray(xy, dtype=float)
+        if xy.shape != (self.n, 2) or not np.isfinite(xy).all():
+            raise ValueError(f"target must be a finite array of shape ({self.n}, 2); got shape {xy.shape}")
+        if not hasattr(self, "pose"):
+            raise RuntimeError("call reset() before set_target()")
+        self.target = xy.copy()
+        self._prev = self._observe()
+        return self.observation()
+
     def accelerations(self, vel, tau):
         s, y = self.p["surge"], self.p["yaw"]
         ax = s["alpha"] * vel[:, 0] + s["beta"] * vel[:, 0] * np.abs(vel[:, 0]) + s["gamma"] * tau[:, 0] + s["delta"]   # (6.3)

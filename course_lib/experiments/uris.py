@@ -38,7 +38,7 @@ import numpy as np
 from ..envs.uris import EPISODE_STEPS, URISBatch
 from ..npga import SoftmaxNetwork, sample_from_uniforms
 from ..pg._common import check_int, check_real
-from ..rng import spawn_seeds
+from ..rng import spawn, spawn_seeds
 
 __all__ = ["ALPHAS", "BETAS", "BIN", "npga_uris", "episode_numpy", "grid", "run_controller", "bin_returns"]
 
@@ -189,38 +189,54 @@ def grid(n_runs: int, n_episodes: int, *, alphas=ALPHAS, betas=BETAS, rng=None, 
     return bins, params
 
 
-def run_controller(params: dict, batch: URISBatch, n_steps: int, rng=None, *, retarget_every: int | None = None):
-    """Roll out trained networks (no learning); the pose of every vehicle at every step.
+def run_controller(policy, batch: URISBatch, n_steps: int, rng=None, *, retarget_every: int | None = None):
+    """Roll out a controller (no learning); the pose of every vehicle at every step.
 
     Parameters
     ----------
-    params : dict
-        Weights of ``R`` networks (``W1`` (R, 3, 4), ...), ``R = batch.n``.
+    policy : dict or callable
+        Either the weights of ``R`` trained networks (``W1`` (R, 3, 4), ...), whose actions are
+        drawn from their soft-max (5.3), or a function ``policy(obs, batch) -> actions`` with
+        ``obs`` (R, 4) and integer ``actions`` (R,) in 0..3 (e.g. a hand-written controller).
+        ``R = batch.n``.
     batch : URISBatch
         Reset before the call.
     n_steps : int
+    rng : None, int or Generator
+        The target's jumps and the network's action draws use two streams spawned from it, so
+        two controllers given the same ``rng`` (and the same reset batch) chase the same targets.
     retarget_every : int, optional
         Move the target to a new uniform position in [-20, 20]^2 every so many steps
-        (Figure 6.6's moving target).
+        (Figure 6.6's moving target), through :meth:`URISBatch.set_target`.
 
     Returns
     -------
     poses : ndarray, shape (n_steps + 1, R, 3)
     targets : ndarray, shape (n_steps + 1, R, 2)
+        ``targets[0]`` is the initial target and ``targets[t + 1]`` the one during step ``t``
+        (a jump before step ``t`` shows first in ``targets[t + 1]``).
     rewards : ndarray, shape (n_steps, R)
     """
-    g = np.random.default_rng(rng)
-    net = SoftmaxNetwork(4, 3, 4, n_runs=batch.n)
-    net.params = {k: np.array(v, dtype=float) for k, v in params.items()}
+    check_int("n_steps", n_steps, low=1)
+    if retarget_every is not None:
+        check_int("retarget_every", retarget_every, low=1)
+    target_rng, action_rng = spawn(rng, 2)
+    if callable(policy):
+        act = policy
+    elif isinstance(policy, dict):
+        net = SoftmaxNetwork(4, 3, 4, n_runs=batch.n)
+        net.params = {k: np.array(v, dtype=float) for k, v in policy.items()}
+        def act(obs, _batch):
+            return sample_from_uniforms(net.forward(obs)[2], action_rng.random(batch.n))
+    else:
+        raise TypeError(f"policy must be a dict of network weights or a function (obs, batch) -> actions; "
+                        f"got {type(policy).__name__}")
     poses, targets, rewards = [batch.pose.copy()], [batch.target.copy()], []
     obs = batch.observation()
     for t in range(n_steps):
         if retarget_every and t > 0 and t % retarget_every == 0:
-            batch.target = g.uniform(-20.0, 20.0, (batch.n, 2))
-            batch._prev = batch._observe()
-            obs = batch.observation()
-        _, _, probs = net.forward(obs)
-        obs, r, _ = batch.step(sample_from_uniforms(probs, g.random(batch.n)))
+            obs = batch.set_target(target_rng.uniform(-20.0, 20.0, (batch.n, 2)))
+        obs, r, _ = batch.step(act(obs, batch))
         poses.append(batch.pose.copy())
         targets.append(batch.target.copy())
         rewards.append(r)
