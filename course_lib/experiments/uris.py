@@ -37,7 +37,7 @@ import numpy as np
 
 from ..envs.uris import EPISODE_STEPS, URISBatch
 from ..npga import SoftmaxNetwork, sample_from_uniforms
-from ..pg._common import check_int, check_real
+from .._checks import check_int, check_real
 from ..rng import spawn, spawn_seeds
 
 __all__ = ["ALPHAS", "BETAS", "BIN", "npga_uris", "episode_numpy", "grid", "run_controller", "bin_returns"]

@@ -29,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..envs.point_reach import PointReach
-from ..pg._common import check_int, check_real
+from .._checks import check_int, check_real
 from ..rng import as_generator
 from .her import check_rates
 

@@ -46,7 +46,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..pg._common import Recorder, Simulator, check_int, check_real, initial_theta
+from .._checks import check_int, check_real
+from ..pg._common import Recorder, Simulator, initial_theta
 
 __all__ = ["kimura_actor_critic", "kimura_equivalent", "konda_actor_critic"]
 

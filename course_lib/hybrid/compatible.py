@@ -23,7 +23,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..pg import exact
-from ..pg._common import Simulator, check_int, check_real, initial_theta
+from .._checks import check_int, check_real
+from ..pg._common import Simulator, initial_theta
 
 __all__ = ["compatible_features", "fit_compatible", "gradient_from_critic", "fit_critic",
            "compatible_policy_iteration"]

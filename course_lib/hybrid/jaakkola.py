@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..mdp import FiniteMDP, _inverse_cdf
-from ..pg._common import check_int, check_real
+from .._checks import check_int, check_real
 from ..rng import as_generator
 
 __all__ = ["project_simplex", "observation_q", "mc_observation_q", "jaakkola"]

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..pg._common import check_int
+from .._checks import check_int
 from ..rng import as_generator
 
 __all__ = ["Scenarios", "draw_scenarios", "pegasus_value", "fresh_value", "NoisyCart"]

@@ -43,7 +43,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..mdp import FiniteMDP, _inverse_cdf
-from ..pg._common import check_int, check_real
+from .._checks import check_int, check_real
 from ..rng import as_generator
 
 __all__ = ["boltzmann", "vaps_grad_terms", "vaps", "vaps_episode_updates", "sarsa_bellman_residual"]

@@ -8,23 +8,11 @@ import numpy as np
 
 from ..mdp import FiniteMDP, _inverse_cdf
 from ..policies import SoftmaxPolicy
+from .._checks import check_int, check_real
 from ..rng import as_generator
 from . import exact
 
-__all__ = ["LearningResult", "Recorder", "Simulator", "fixed_policy_simulator", "check_real", "check_int", "check_state", "check_finite", "initial_theta"]
-
-
-def check_real(name: str, x, *, low=None, high=None, low_open=False, high_open=False) -> float:
-    """A real hyperparameter in a range, or a ValueError that says which and why."""
-    if isinstance(x, bool) or not isinstance(x, numbers.Real) or not np.isfinite(x):
-        raise ValueError(f"{name} must be a finite real number; got {x!r}")
-    lo_ok = low is None or (x > low if low_open else x >= low)
-    hi_ok = high is None or (x < high if high_open else x <= high)
-    if not (lo_ok and hi_ok):
-        lo = "" if low is None else f"{low} {'<' if low_open else '<='} "
-        hi = "" if high is None else f" {'<' if high_open else '<='} {high}"
-        raise ValueError(f"{name} must satisfy {lo}{name}{hi}; got {x!r}")
-    return float(x)
+__all__ = ["LearningResult", "Recorder", "Simulator", "fixed_policy_simulator", "check_state", "check_finite", "initial_theta"]
 
 
 def check_state(mdp, s, name: str = "reset_state") -> int:
@@ -32,12 +20,6 @@ def check_state(mdp, s, name: str = "reset_state") -> int:
     if isinstance(s, bool) or not isinstance(s, numbers.Integral) or not 0 <= s < mdp.n_states:
         raise ValueError(f"{name} must be a state index in [0, {mdp.n_states}); got {s!r}")
     return int(s)
-
-
-def check_int(name: str, n, *, low: int = 1) -> int:
-    if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < low:
-        raise ValueError(f"{name} must be an integer >= {low}; got {n!r}")
-    return int(n)
 
 
 @dataclass

@@ -27,7 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._common import Recorder, Simulator, check_int, check_real, fixed_policy_simulator, initial_theta
+from .._checks import check_int, check_real
+from ._common import Recorder, Simulator, fixed_policy_simulator, initial_theta
 
 __all__ = ["gpomdp_estimate", "olpomdp"]
 

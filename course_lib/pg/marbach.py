@@ -36,7 +36,8 @@ import numpy as np
 from ..mdp import _inverse_cdf
 from ..rng import as_generator
 from . import exact
-from ._common import Recorder, check_int, check_real, check_state, initial_theta
+from .._checks import check_int, check_real
+from ._common import Recorder, check_state, initial_theta
 
 __all__ = ["marbach", "marbach_estimate", "reward_gradient", "transition_likelihood_ratio"]
 
