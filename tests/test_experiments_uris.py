@@ -108,8 +108,8 @@ def test_run_controller_takes_a_function_and_shares_the_target_jumps():
         batch.reset()
         runs[name] = uris.run_controller(policy, batch, 25, rng=7, retarget_every=10)
     np.testing.assert_array_equal(runs["network"][1], runs["forward"][1])      # same seed: same target jumps
-    poses = runs["forward"][0]
-    assert np.all(np.diff(np.hypot(*np.diff(poses[:, :, :2], axis=0).transpose(2, 0, 1)), axis=0) >= -1e-12)  # forward only speeds up
+    step = np.linalg.norm(np.diff(runs["forward"][0][:, :, :2], axis=0), axis=-1)      # (25, 3) distance per step
+    assert (np.diff(step, axis=0) >= -1e-12).all()                             # the function drove: always faster
     again = URISBatch(3, variant="random", rng=5)
     again.reset()
     for got, want in zip(uris.run_controller(net.params, again, 25, rng=7, retarget_every=10), runs["network"]):

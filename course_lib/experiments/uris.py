@@ -227,7 +227,7 @@ def run_controller(policy, batch: URISBatch, n_steps: int, rng=None, *, retarget
         net = SoftmaxNetwork(4, 3, 4, n_runs=batch.n)
         net.params = {k: np.array(v, dtype=float) for k, v in policy.items()}
         def act(obs, _batch):
-            return sample_from_uniforms(net.forward(obs)[2], action_rng.random(batch.n))
+            return net.sample(net.forward(obs)[2], action_rng)
     else:
         raise TypeError(f"policy must be a dict of network weights or a function (obs, batch) -> actions; "
                         f"got {type(policy).__name__}")
