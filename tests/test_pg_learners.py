@@ -45,6 +45,44 @@ def test_reinforce_cycles_are_unbiased():
     assert abs(lengths.mean() - 1 / d0) < 4 * lengths.std(ddof=1) / np.sqrt(lengths.size)  # E[T] = 1/d(i*)
 
 
+def test_williams_episodic_form_follows_the_expected_episode_return():
+    # one baseline per episode: E[(R - b) sum e] = grad E[R] for every constant b, and
+    # E[R] = eta E[T] = eta / d(i*) -- not E[T] grad eta, which the renewal form follows
+    d0 = lambda th: MDP.stationary_distribution(FULL.state_matrix(th))[0]  # noqa: E731
+    grad_ER = fd_grad(lambda th: exact.average_reward(MDP, FULL, th) / d0(th), THETA).ravel()
+    renewal_target = (exact.average_reward_gradient(MDP, FULL, THETA) / d0(THETA)).ravel()
+    for b in (0.0, 0.3):
+        terms, _ = reinforce_estimate(MDP, FULL, THETA, reset_state=0, baseline=b, n_steps=3000, n_runs=50,
+                                      form="williams", rng=8)
+        terms = terms.reshape(len(terms), -1)
+        ok, z = within_4se(terms, grad_ER)
+        assert ok, z
+        se = terms.std(axis=0, ddof=1) / np.sqrt(len(terms))
+        assert np.max(np.abs(terms.mean(axis=0) - renewal_target) / se) > 10   # a different objective
+
+
+def test_reinforce_learner_with_its_adaptive_baseline_follows_grad_eta():
+    # theta barely moves (alpha tiny), so the parameter change per step estimates the learner's
+    # expected step / alpha: sum over ~n_steps / E[T] cycles of E[T] grad eta = n_steps grad eta.
+    alpha, n_steps, n_runs = 1e-7, 3000, 200
+    res = reinforce(MDP, FULL, alpha=alpha, reset_state=0, n_steps=n_steps, n_runs=n_runs, theta0=THETA,
+                    baseline_rate=0.01, n_evals=2, rng=5)
+    drift = (res.theta - THETA).reshape(n_runs, -1) / (alpha * n_steps)
+    mean, se = drift.mean(axis=0), drift.std(axis=0, ddof=1) / np.sqrt(n_runs)
+    grad = exact.average_reward_gradient(MDP, FULL, THETA).ravel()
+    # the adaptive r_bar (3.4) starts at 0 and moves with the episode's own rewards: a bias of
+    # order kappa, measured at about 1% of |grad eta| here; allow 2%
+    assert np.all(np.abs(mean - grad) <= 4 * se + 0.02 * np.linalg.norm(grad)), (mean - grad) / se
+    # ... far from what the one-baseline-per-episode form would follow, grad E[R] / E[T]
+    d0 = lambda th: MDP.stationary_distribution(FULL.state_matrix(th))[0]  # noqa: E731
+    williams = fd_grad(lambda th: exact.average_reward(MDP, FULL, th) / d0(th), THETA).ravel() * d0(THETA)
+    assert np.max(np.abs(mean - williams) - 4 * se) > 0.2 * np.linalg.norm(grad)
+    # and the baseline itself settles at the average reward
+    r_bar = res.extra["r_bar"]
+    eta = exact.average_reward(MDP, FULL, THETA)
+    assert abs(r_bar.mean() - eta) < 4 * r_bar.std(ddof=1) / np.sqrt(n_runs)
+
+
 def test_marbach_cycles_are_unbiased():
     d0 = MDP.stationary_distribution(FULL.state_matrix(THETA))[0]
     terms, _ = marbach_estimate(MDP, FULL, THETA, reset_state=0, n_steps=3000, n_runs=100, rng=4)
@@ -112,6 +150,8 @@ def test_non_finite_parameters_are_reported():
     (lambda: kimura(MDP, FULL, alpha=0.1, gamma=0.5, baseline_rate=1.0, n_steps=10), "baseline_rate must satisfy"),
     (lambda: reinforce(MDP, FULL, alpha=0.1, reset_state=4, n_steps=10), r"reset_state must be a state index in \[0, 4\)"),
     (lambda: reinforce(MDP, FULL, alpha=-1, reset_state=0, n_steps=10), "alpha must satisfy"),
+    (lambda: reinforce_estimate(MDP, FULL, THETA, reset_state=0, baseline=0.0, n_steps=10, form="episodic"),
+     "form must be one of"),
     (lambda: marbach(MDP, FULL, alpha=0.5, reset_state=0, lambda_rate=3.0, n_steps=10), "lambda_rate \\* alpha must be <= 1"),
     (lambda: marbach(MDP, FULL, alpha=0.5, reset_state=-1, n_steps=10), "reset_state must be a state index"),
     (lambda: gpomdp_estimate(MDP, FULL, np.zeros(3), beta=0.5, T=10), "theta must have shape"),

@@ -1,4 +1,4 @@
-r"""Williams' REINFORCE with the adaptive baseline of eqs. (3.4)–(3.5).
+r"""REINFORCE on a continuing task, cut into renewal cycles, with the adaptive baseline (3.4).
 
 Thesis eqs. (3.1), (3.4), (3.5), with :math:`e = \nabla_\theta \ln \mu_a(\theta, y)`:
 
@@ -13,12 +13,35 @@ Thesis eqs. (3.1), (3.4), (3.5), with :math:`e = \nabla_\theta \ln \mu_a(\theta,
 (the thesis calls the averaging rate of (3.4) :math:`\gamma`; it is no discount factor,
 so it is ``baseline_rate`` = :math:`\kappa` here).  Equation (3.5) is the
 *immediate-reward* form: :math:`r(t)` is the consequence of :math:`e(t)` alone.  With
-delayed rewards Williams' REINFORCE sums over an episode,
-:math:`\Delta\theta = \alpha \sum_t (r(t) - \bar r(t)) \cdot \sum_t e(t)`, which is what
-:func:`reinforce` does, an episode ending each time the chain re-enters a recurrent
-``reset_state`` :math:`i^*` (regenerative cycles, as in Marbach's method).  With
-:math:`\bar r = \eta` its expected step is :math:`\alpha E[T]\,\nabla\eta` — unbiased —
-because :math:`\eta = E[R]/E[T]` over cycles (renewal theory).
+delayed rewards the sums must run over an episode.  Here an episode is a *renewal
+cycle*: it ends each time the chain re-enters a recurrent ``reset_state`` :math:`i^*`
+(regenerative cycles, as in Marbach's method).  Two episode-level forms differ in
+where the baseline is subtracted:
+
+* **renewal form, per-step baseline** (what :func:`reinforce` and, by default,
+  :func:`reinforce_estimate` do): the baseline is subtracted at every step,
+
+  .. math:: \Delta\theta = \alpha \sum_{t<T} (r(t) - \bar r(t)) \cdot \sum_{t<T} e(t),
+
+  so an episode of length :math:`T` is charged :math:`\approx \bar r\,T`.  With
+  :math:`\bar r = \eta` its expected step is :math:`\alpha E[T]\,\nabla\eta`: it follows the
+  **average reward** :math:`\eta`, because :math:`E[(R - \eta T)\sum e] = \nabla E[R] -
+  \eta\nabla E[T] = E[T]\nabla\eta` when :math:`\eta = E[R]/E[T]` (renewal theory).  It is
+  the model-free counterpart of Marbach and Tsitsiklis's cycle estimator.
+* **Williams' episodic form** (Williams 1992; ``form="williams"`` in
+  :func:`reinforce_estimate`): one constant baseline :math:`b` per episode,
+
+  .. math:: \Delta\theta = \alpha\,(R - b) \sum_{t<T} e(t), \qquad R = \sum_{t<T} r(t),
+
+  whose expected step is :math:`\alpha\nabla E[R]` for every constant :math:`b`: it follows
+  the **expected episode return** :math:`E[R] = \eta\,E[T]`, which also rewards longer
+  episodes, :math:`\nabla E[R] = E[T]\nabla\eta + \eta\nabla E[T]`.
+
+The adaptive :math:`\bar r` of (3.4) is not exactly :math:`\eta`: it starts at 0 and,
+inside an episode, moves with that episode's own rewards, so :func:`reinforce`'s expected
+step is :math:`E[T]\nabla\eta` only up to a small bias (about 1% of
+:math:`\|\nabla\eta\|` on the lab chain at :math:`\kappa = 0.01`, measured in
+``tests/test_pg_learners.py`` and chapter 3).
 
 =============  ===========  ===============================================
 array          shape        meaning
@@ -38,42 +61,59 @@ from ._common import Recorder, Simulator, check_state, fixed_policy_simulator, i
 
 __all__ = ["reinforce", "reinforce_estimate"]
 
+FORMS = ("renewal", "williams")
+
 
 def reinforce_estimate(mdp, policy, theta, *, reset_state: int, baseline: float, n_steps: int, n_runs: int = 1,
-                       rng=None):
-    """Per-episode REINFORCE terms :math:`(R - bT)\\sum_t e(t)` at fixed ``theta``.
+                       form: str = "renewal", rng=None):
+    """Per-episode REINFORCE terms at fixed ``theta``, in the renewal or in Williams' form.
 
     Episodes are the cycles between visits to ``reset_state``; every run starts there.
+
+    Parameters
+    ----------
+    baseline : float
+        :math:`b`.  Renewal form: subtracted at every step.  Williams' form: once per episode.
+    form : {"renewal", "williams"}
+        ``"renewal"``: terms :math:`(R - bT)\\sum_t e(t)`, with
+        :math:`E = E[T]\\,\\nabla\\eta` when ``baseline`` is :math:`\\eta` (average-reward gradient).
+        ``"williams"``: terms :math:`(R - b)\\sum_t e(t)`, with :math:`E = \\nabla E[R]` for every
+        ``baseline`` (gradient of the expected return per episode).
 
     Returns
     -------
     terms : ndarray, shape (n_episodes, K, A)
-        :math:`E[\\text{terms}] = E[T]\\,\\nabla\\eta` when ``baseline`` is :math:`\\eta`.
     lengths : ndarray of int, shape (n_episodes,)
     """
     i_star = check_state(mdp, reset_state)
     b = check_real("baseline", baseline)
+    if form not in FORMS:
+        raise ValueError(f"form must be one of {FORMS}; got {form!r}")
     n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
     sim, thetas = fixed_policy_simulator(mdp, policy, theta, n_runs, rng, np.eye(mdp.n_states)[i_star])
     e_sum = np.zeros((n_runs, *policy.shape))
-    adv, length = np.zeros(n_runs), np.zeros(n_runs, dtype=int)
+    ret, length = np.zeros(n_runs), np.zeros(n_runs, dtype=int)
     terms, lengths = [], []
     for _ in range(n_steps):
         obs, a = sim.act(thetas)
         e_sum += policy.grad_log_prob(thetas, obs, a)
-        adv += sim.step(a) - b
+        ret += sim.step(a)
         length += 1
         done = sim.s == i_star
         if done.any():
-            terms.append(adv[done, None, None] * e_sum[done])
+            charge = b * length[done] if form == "renewal" else b      # b T, or b once
+            terms.append((ret[done] - charge)[:, None, None] * e_sum[done])
             lengths.append(length[done])
-            e_sum[done], adv[done], length[done] = 0.0, 0.0, 0
+            e_sum[done], ret[done], length[done] = 0.0, 0.0, 0
     return np.concatenate(terms), np.concatenate(lengths)
 
 
 def reinforce(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_runs: int = 1,
               baseline_rate: float = 0.01, theta0=None, n_evals: int = 50, rng=None) -> LearningResult:
-    """Episodic REINFORCE with the adaptive baseline (3.4), updating at the end of each episode.
+    """REINFORCE over renewal cycles with the per-step adaptive baseline (3.4), updating at each cycle's end.
+
+    The renewal form of the module docstring (not Williams' one-baseline-per-episode form):
+    it follows the average reward :math:`\\eta`, up to the bias of the adaptive baseline.
 
     Parameters
     ----------
@@ -81,7 +121,7 @@ def reinforce(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_ru
     reset_state : int
         Recurrent state :math:`i^*` whose visits end episodes; runs start there.
     baseline_rate : float in (0, 1)
-        :math:`\\kappa` of eq. (3.4).
+        :math:`\\kappa` of eq. (3.4); :math:`\\bar r` starts at 0.
     """
     alpha = check_real("alpha", alpha, low=0.0, low_open=True)
     kappa = check_real("baseline_rate", baseline_rate, low=0.0, high=1.0, low_open=True, high_open=True)
@@ -97,11 +137,11 @@ def reinforce(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_ru
         obs, a = sim.act(theta)
         e_sum += policy.grad_log_prob(theta, obs, a)             # e(t), summed over the episode
         r = sim.step(a)
-        adv += r - r_bar                                          # r(t) - r_bar(t), summed
+        adv += r - r_bar                                          # r(t) - r_bar(t), summed: per-step baseline
         r_bar = kappa * r + (1 - kappa) * r_bar                   # (3.4)
         done = sim.s == i_star
         if done.any():
-            theta[done] += alpha * adv[done, None, None] * e_sum[done]   # (3.5), episodic form
+            theta[done] += alpha * adv[done, None, None] * e_sum[done]   # (3.5), summed over a renewal cycle
             e_sum[done], adv[done] = 0.0, 0.0
     rec.record(n_steps, theta)
     return rec.result(theta, r_bar=r_bar)
