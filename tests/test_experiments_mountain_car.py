@@ -45,3 +45,27 @@ def test_npga_is_reproducible():
     np.testing.assert_array_equal(net_a.params["W1"], net_b.params["W1"])
     np.testing.assert_array_equal(a, b)
     assert a.shape == (4, 4) and np.all((1 <= a) & (a <= 200))
+
+
+def test_held_random_family_matches_its_two_limits():
+    out = mc.held_random_lengths((1, 200), (3, 2), 6000, rng=5)
+    # hold 1, three actions: the stated random policy, as reference_lengths measures it independently
+    ref = mc.reference_lengths(500, 12, rng=6)["random"]
+    one = out[3, 1]
+    se = np.hypot(one.std(ddof=1) / np.sqrt(len(one)), ref.std(ddof=1) / np.sqrt(len(ref)))
+    assert abs(one.mean() - ref.mean()) < 4 * se
+    # hold 200, two actions: half the episodes always forward, half always reverse
+    g = np.random.default_rng(7)
+    const = [mc.policy_lengths(lambda p, v, alive, a=a: np.full(len(p), a), 6000, g, thrusts=(-1.0, 1.0))
+             for a in (0, 1)]
+    mix = 0.5 * (const[0].mean() + const[1].mean())
+    held = out[2, 200]
+    se = np.sqrt(held.var(ddof=1) / len(held) + (const[0].var(ddof=1) + const[1].var(ddof=1)) / (4 * 6000))
+    assert abs(held.mean() - mix) < 4 * se
+
+
+@pytest.mark.parametrize("kw, msg", [({"holds": (0,)}, "hold must be"), ({"holds": (1,), "n_actions": (4,)},
+                                                                           "n_actions must hold 2 or 3")])
+def test_held_random_bad_input(kw, msg):
+    with pytest.raises(ValueError, match=msg):
+        mc.held_random_lengths(**kw)

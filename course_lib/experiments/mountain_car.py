@@ -15,7 +15,9 @@ on every step (a time-limit truncation bootstraps as usual).  Learning alternate
 two-action car, inputs scaled to :math:`[-1, 1]`, OLPOMDP on the per-step reward; learning
 phases of 500 iterations alternate with evaluation phases of 200 episodes of the
 (stochastic) learnt policy.  The thesis gives no :math:`\alpha`, :math:`\beta` for this
-experiment; the defaults here are stated and varied in the chapter.
+experiment; the defaults, :math:`\alpha = 3\times10^{-4}`, :math:`\beta = 0.998`, are the
+values chapter 9 and the ``fig6_9`` record use.  They were chosen by hand, not tuned: no
+search over :math:`\alpha, \beta` is recorded.
 
 Everything is batched over independent runs, and the random streams are split
 (``SeedSequence.spawn``) into one for learning and one for evaluation, so a longer run
@@ -26,18 +28,21 @@ from __future__ import annotations
 import numpy as np
 
 from ..envs.mountain_car import MAX_STEPS, P_MAX, P_MIN, V_MAX, mountain_car_step
+from .._checks import check_int
 from ..npga import SoftmaxNetwork
-from ..rng import spawn_seeds
+from ..rng import as_generator, spawn_seeds
 
-__all__ = ["discretise", "greedy_lengths", "policy_lengths", "q_learning", "npga", "reference_lengths", "scaled_inputs"]
+__all__ = ["discretise", "greedy_lengths", "held_random_lengths", "policy_lengths", "q_learning", "npga", "reference_lengths", "scaled_inputs"]
 
 N_P, N_V = 180, 150
 
 
 def discretise(p, v):
     """Cell index of each state on the 180 x 150 grid, shape like ``p``."""
-    i = np.clip(((p - P_MIN) / (P_MAX - P_MIN) * N_P).astype(np.int64), 0, N_P - 1)
-    j = np.clip(((v + V_MAX) / (2 * V_MAX) * N_V).astype(np.int64), 0, N_V - 1)
+    # np.minimum/np.maximum rather than np.clip: the same integers, without np.clip's per-call
+    # overhead (a third of Q-learning's time at 16 runs)
+    i = np.minimum(np.maximum(((p - P_MIN) / (P_MAX - P_MIN) * N_P).astype(np.int64), 0), N_P - 1)
+    j = np.minimum(np.maximum(((v + V_MAX) / (2 * V_MAX) * N_V).astype(np.int64), 0), N_V - 1)
     return i * N_V + j
 
 
@@ -71,6 +76,44 @@ def policy_lengths(choose, n_episodes: int, rng, thrusts=(-1.0, 0.0, 1.0)) -> np
         if not alive.any():
             break
     return length
+
+
+def held_random_lengths(holds, n_actions=(3, 2), n_episodes: int = 10_000, rng=None) -> dict:
+    r"""Episode lengths of uniformly random actions, each drawn action held for ``hold`` steps.
+
+    A family of "random" policies for the thesis's reference level (section 6.2.2: random
+    actions give 110): ``hold = 1`` is the stated policy, larger holds give the car time to
+    build momentum, and ``hold = MAX_STEPS`` is one random constant action per episode.
+    ``n_actions`` 3 draws from :math:`\{-1, 0, +1\}`, 2 from :math:`\{-1, +1\}`.  All
+    configurations run as one batch of ``len(holds) * len(n_actions) * n_episodes`` episodes.
+
+    Returns
+    -------
+    dict
+        ``{(n_actions, hold): lengths}``, each of shape (n_episodes,).
+    """
+    holds = [check_int("hold", k) for k in holds]
+    n_actions = list(n_actions)
+    if any(m not in (2, 3) for m in n_actions):
+        raise ValueError(f"n_actions must hold 2 or 3 (actions -1, +1 or -1, 0, +1); got {n_actions}")
+    n_episodes = check_int("n_episodes", n_episodes)
+    g = as_generator(rng)
+    configs = [(m, k) for m in n_actions for k in holds]
+    m_ep = np.repeat([m for m, _ in configs], n_episodes)
+    k_ep = np.repeat([k for _, k in configs], n_episodes)
+    to_thrust = {3: np.array([0, 1, 2]), 2: np.array([0, 2])}       # indices into (-1, 0, +1)
+    a = np.zeros(len(m_ep), dtype=np.int64)
+    clock = [0]
+
+    def choose(p, v, alive):
+        redraw = clock[0] % k_ep == 0
+        draw = g.integers(0, m_ep)                                   # one draw per episode per step
+        a[redraw] = np.where(m_ep == 3, draw, to_thrust[2][np.minimum(draw, 1)])[redraw]
+        clock[0] += 1
+        return a
+
+    lengths = policy_lengths(choose, len(m_ep), g)
+    return {c: lengths[i * n_episodes:(i + 1) * n_episodes] for i, c in enumerate(configs)}
 
 
 def greedy_lengths(Q, n_episodes: int, rng) -> np.ndarray:
@@ -125,11 +168,28 @@ def q_learning(n_runs: int, checkpoints, *, epsilon=0.3, gamma=0.95, alpha=0.5, 
     return np.array(out).T
 
 
-def npga(n_runs: int, n_phases: int, *, alpha: float = 0.01, beta: float = 0.95, phase_steps: int = 500,
+def npga(n_runs: int, n_phases: int, *, alpha: float = 3e-4, beta: float = 0.998, phase_steps: int = 500,
          n_eval: int = 200, n_hidden: int = 10, rng=None, progress=None):
-    """NPGA on the two-action car: evaluation before and after each of ``n_phases`` learning phases.
+    """NPGA (OLPOMDP, eq. 5.7) on the two-action car: evaluation before and after each learning phase.
 
-    Returns the mean evaluation episode lengths (R, n_phases + 1) and the trained network.
+    Parameters
+    ----------
+    n_runs, n_phases : int
+        Independent runs (batched) and learning phases of ``phase_steps`` iterations each.
+    alpha, beta : float
+        Step size and trace decay of eq. (5.7).  The thesis gives neither for this
+        experiment; the defaults are the values of chapter 9 and of the ``fig6_9`` record,
+        chosen by hand and not tuned.
+    n_eval : int
+        Episodes of the stochastic learnt policy per evaluation phase (thesis: 200).
+    rng : None, int or Generator
+
+    Returns
+    -------
+    lengths : ndarray, shape (n_runs, n_phases + 1)
+        Mean evaluation episode length before learning and after each phase.
+    net : SoftmaxNetwork
+        The trained networks (one per run).
     """
     learn_seed, eval_seed, init_seed = spawn_seeds(rng, 3)
     g, g_eval = np.random.default_rng(learn_seed), np.random.default_rng(eval_seed)
