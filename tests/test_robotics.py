@@ -35,6 +35,7 @@ def test_srs_never_worsens_its_record_and_respects_torque_limits():
     best, hist = simple_random_search(lift.cost, np.full(12, 10.0), n_iters=20, sigma=3.0, sigma_min=0.5,
                                       decay=0.9, beta=0.5, n_runs=3, rng=0)
     assert np.all(np.diff(hist, axis=1) <= 0)
+    np.testing.assert_allclose(lift.cost(best), hist[:, -1])               # the record is the returned point's cost
     taus = lift.simulate(best)[1]
     assert np.all(np.abs(taus) <= lift.tau_max + 1e-12)
     with pytest.raises(ValueError, match="sigma_min"):
@@ -59,3 +60,19 @@ def test_balance_features_and_learning():
     body = Pendulum()
     s, r, fell = body.step(np.array([[0.79, 5.0]]), np.array([0.0]))
     assert fell[0] and r[0] == -5.0
+
+
+def test_srs_finds_the_minimum_of_a_quadratic():
+    best, hist = simple_random_search(lambda th: ((th - 1.0) ** 2).sum(1), np.zeros(3), n_iters=300, sigma=0.5,
+                                      sigma_min=0.01, decay=0.98, beta=0.0, n_runs=5, rng=3)
+    np.testing.assert_allclose(best, 1.0, atol=0.05)                      # the known optimum
+    assert hist[:, 0] == pytest.approx(3.0) and np.all(hist[:, -1] < 0.01)
+
+
+def test_pendulum_torque_limit_holds_only_within_the_closed_form_angle():
+    body = Pendulum()
+    hold = np.arcsin(body.u_max / (body.m * body.l * body.g))              # full torque = gravity's pull at rest
+    s = np.array([[hold - 0.01, 0.0], [hold + 0.01, 0.0]])
+    for _ in range(60):
+        s, _, _ = body.step(s, -body.u_max * np.ones(2))
+    assert s[0, 0] < hold - 0.01 and s[1, 0] > body.fail

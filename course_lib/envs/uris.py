@@ -17,6 +17,13 @@ term is :math:`-\alpha\,u`, for yaw only — so one of the two signs is a typo.
 ``params="corrected"`` (default) uses damping in both, :math:`\alpha_\psi = -1.2426`;
 ``params="as_printed"`` keeps the table, and the chapter shows what it does.
 
+(6.1)-(6.2) have two further slips, neither of which affects this module (it uses (6.3)-(6.4)):
+they call the constant term "gamma" and the thrust term "delta", the reverse of (6.3)-(6.4) and
+of Table 6.1's units (gamma in 1/kg multiplies the thrust, delta in N/kg is the bias); and their
+denominators read :math:`m - X_u` (:math:`m - N_r`) where the added mass :math:`X_{\dot u}` (and, for
+yaw, :math:`I_z - N_{\dot r}`) is meant -- with m = 30 kg (section 6.1.2) the one-symbol reading
+contradicts the table (chapter 8 shows the check).
+
 **Choices the thesis leaves open** (documented, and checked in the chapter): thruster
 magnitudes ``surge_force`` = 60 N and ``yaw_torque`` = 2 N m (terminal speeds about 3.4 m/s
 and 0.79 rad/s); the four actions apply one of :math:`\pm\tau_x`, :math:`\pm\tau_\psi` at a time

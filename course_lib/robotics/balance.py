@@ -4,7 +4,8 @@ r"""An actor-critic with eligibility traces learning to balance (Tedrake's and M
 :math:`\ddot\phi = (g/\ell)\sin\phi - b\dot\phi + u/(m\ell^2)`, :math:`|u| \le u_{\max}`, time step
 0.05 s; an episode starts at a random angle in :math:`[-0.3, 0.3]` rad and fails when
 :math:`|\phi| > 0.8` rad or ends after ``max_steps``.  Reward per step: :math:`1 - (\phi/0.8)^2`, and
-:math:`-5` on a fall.
+:math:`-5` on a fall.  At rest, full torque balances gravity only within
+:math:`\arcsin(u_{\max}/(mg\ell))` of upright (0.42 rad with the defaults).
 
 **The learner** (Kimura's traced actor-critic, section 3.2.4, as both studies used it):
 Gaussian policy :math:`u \sim N(\theta^T\phi(s), \sigma^2)` and critic :math:`V(s) = v^T\phi(s)`, both

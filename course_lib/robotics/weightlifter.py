@@ -21,7 +21,8 @@ of the trial (towards a via-point, then the target), each with per-joint gains
 as in the study, plus :math:`100\times` the squared final error in position and velocity.
 
 **Simple random search** (:func:`simple_random_search`): perturb the current point by
-:math:`N(0, \sigma^2 I)`; keep the best point found; with probability :math:`\beta` continue from
+:math:`N(0, \sigma^2 I)` (``sigma`` is the standard deviation; the thesis's section 4.2 says
+"a variance equal to a search size sigma"); keep the best point found; with probability :math:`\beta` continue from
 the new point, otherwise from the best one; decay :math:`\sigma \leftarrow \max(\gamma\sigma, \sigma_{min})`.
 """
 from __future__ import annotations
