@@ -9,8 +9,19 @@ then hand over to the policy).  Each round:
    (random actions with probability :math:`\epsilon_r` on the grid; Gaussian noise of
    scale :math:`\sigma_r` on PointReach), :math:`\epsilon_r, \sigma_r` decaying linearly;
 2. turn every segment :math:`s_t \to s_{t+k}`, :math:`k \le K`, into a hindsight pair and
-   keep those TEST accepts — the transitions "not yet mastered";
+   keep those TEST accepts — the transitions "not yet mastered" by the policy that acted
+   in that round;
 3. refit the HID model on everything kept so far.
+
+In the first round there is no fitted model yet.  By default (``first_round="test"``) its
+pairs are TESTed like every later round's, against the policy that acted — uniformly
+random actions on the grid, the zero-mean (standing) policy on PointReach — so only
+pairs that policy does not already reach within :math:`k - 1` steps enter the data.
+``first_round="keep"`` is the earlier behaviour on the grid: every non-trivial
+first-round pair enters untested (and, like every kept pair, stays).  The chapter
+compares the two at equal budgets.  (On PointReach the two coincide: the standing
+policy reaches a goal within :math:`k - 1` steps exactly when the goal is already within
+the radius.)
 
 Success rate is recorded against the number of environment steps used, the measure of
 sample efficiency used to compare with PCHID (which learns from random walks, one k after
@@ -43,8 +54,16 @@ def _check_rounds(n_rounds, episodes_per_round, length, K):
 
 
 def pehid_grid(env: GridWorld, *, n_rounds: int, episodes_per_round: int, K: int, length: int = 30,
-               eps_start: float = 1.0, eps_end: float = 0.1, eval_pairs=None, rng=None, **model_kw):
+               eps_start: float = 1.0, eps_end: float = 0.1, eval_pairs=None, first_round: str = "test",
+               callback=None, rng=None, **model_kw):
     """PEHID on a deterministic grid world with :class:`~course_lib.hindsight.pchid.DisplacementHID`.
+
+    ``first_round`` is ``"test"`` (the first round's pairs are TESTed against the uniformly
+    random policy that gathered them) or ``"keep"`` (every pair with :math:`s \ne g` enters
+    untested); see the module docstring.  ``callback(r, states, actions, masks)``, if given,
+    is called after each round's TEST with the round's episodes and, for k = 1..K, the
+    boolean mask of :func:`~course_lib.hindsight.pchid.hindsight_pairs` ``(states, actions, k)``
+    that entered the data.
 
     Returns
     -------
@@ -58,7 +77,13 @@ def pehid_grid(env: GridWorld, *, n_rounds: int, episodes_per_round: int, K: int
     _check_rounds(n_rounds, episodes_per_round, length, K)
     if not 0 <= eps_end <= eps_start <= 1:
         raise ValueError(f"need 0 <= eps_end <= eps_start <= 1; got {eps_start}, {eps_end}")
+    if first_round not in ("test", "keep"):
+        raise ValueError(f"first_round must be 'test' or 'keep'; got {first_round!r}")
     g_rng = as_generator(rng)
+
+    def random_policy(s, g):                                       # the first round's acting policy
+        return g_rng.integers(4, size=np.shape(s))
+
     model = pchid.DisplacementHID(env, **model_kw)
     kept, steps, success = [], [], []
     fitted = False
@@ -74,16 +99,30 @@ def pehid_grid(env: GridWorld, *, n_rounds: int, episodes_per_round: int, K: int
             explore = g_rng.random(n) < eps
             actions[:, t] = np.where(explore, g_rng.integers(4, size=n), greedy)
             states[:, t + 1] = env.next_cell[states[:, t], actions[:, t]]
+        masks = []
         for k in range(1, K + 1):                                  # all k at once, TEST against the current policy
             ps, pg, pa = pchid.hindsight_pairs(states, actions, k)
-            keep = pchid.k_step_test(env, model.policy, ps, pg, k) if fitted else ps != pg
+            if fitted:
+                keep = pchid.k_step_test(env, model.policy, ps, pg, k)
+            elif first_round == "test":
+                keep = pchid.k_step_test(env, random_policy, ps, pg, k)
+            else:
+                keep = ps != pg
             kept.append((ps[keep], pg[keep], pa[keep]))
+            masks.append(keep)
+        if callback is not None:
+            callback(r, states, actions, masks)
         model.fit(*(np.concatenate(c) for c in zip(*kept)))
         fitted = True
         steps.append((r + 1) * n * length)
         if eval_pairs is not None:
             success.append(pchid.success_rate(env, model.policy, eval_pairs))
     return model, np.array(steps), np.array(success)
+
+
+def _standing(x, g):
+    """The first round's acting policy on PointReach without its noise: zero action."""
+    return np.zeros(np.shape(x))
 
 
 def pehid_reach(env: PointReach, *, n_rounds: int, episodes_per_round: int, K: int, length: int = 50,
@@ -107,7 +146,8 @@ def pehid_reach(env: PointReach, *, n_rounds: int, episodes_per_round: int, K: i
             x[:, t + 1] = np.clip(x[:, t] + env.max_speed * u[:, t], -1, 1)
         for k in range(1, K + 1):
             xs, gs, us = x[:, :-k].reshape(-1, 2), x[:, k:].reshape(-1, 2), u[:, : length - k + 1].reshape(-1, 2)
-            keep = cont.k_step_test(env, model.policy, xs, gs, k) if fitted else np.linalg.norm(xs - gs, axis=1) > env.radius
+            # TEST against the policy that acted: the fitted model, or in the first round the standing one
+            keep = cont.k_step_test(env, model.policy if fitted else _standing, xs, gs, k)
             kept.append((xs[keep], gs[keep], us[keep]))
         model.fit(*(np.concatenate(c) for c in zip(*kept)))
         fitted = True
