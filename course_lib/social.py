@@ -199,6 +199,8 @@ def ascend(problem: BanditToy, method: str, theta0, n_steps: int = 400, lr: floa
     methods = ("task", "wsr", "penalty", "tnb", "lp", "barrier", "ipd")
     if method not in methods:
         raise ValueError(f"method must be one of {methods}; got {method!r}")
+    if not isinstance(active_tol, numbers.Real) or np.isnan(active_tol):
+        raise ValueError(f"active_tol must be a real number; got {active_tol!r}")
     theta = np.array(theta0, dtype=float)
     path = [theta.copy()]
     for k in range(n_steps):
@@ -213,9 +215,9 @@ def ascend(problem: BanditToy, method: str, theta0, n_steps: int = 400, lr: floa
             elif method == "penalty":
                 d = penalty_direction(u, v, gv, alpha)
             elif method == "tnb":
-                d = tnb_direction(u, v) if gv < 0.02 else u
+                d = tnb_direction(u, v) if gv < active_tol else u
             elif method == "lp":
-                d = feasible_direction_lp(u, v, active=gv < 0.02)[1] * np.linalg.norm(u) if gv < 0.02 else u
+                d = feasible_direction_lp(u, v)[1] * np.linalg.norm(u) if gv < active_tol else u
             else:
                 d = barrier_direction(u, v, max(gv, 1e-12), alpha)
             theta = theta + lr * d

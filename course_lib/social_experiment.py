@@ -7,7 +7,15 @@ Theorem 4.3):
 
 * **performance** — mean task return of ``n_eval`` episodes;
 * **uniqueness** — eq. (15) with the per-state distance of :func:`course_lib.ppo.intrinsic_reward`,
-  averaged over the visited states: the single-trajectory estimate of Theorem 4.3.
+  averaged over each episode's own steps — the single-trajectory estimate of Theorem 4.3,
+  :func:`trajectory_uniqueness` — and then over the ``n_eval`` episodes.
+
+Episodes end at the goal, so they have different lengths.  Pooling all visited states
+into one average (``estimator="pooled"`` in :func:`evaluate`) is a different estimator: a
+ratio :math:`\sum_i\sum_{t<T_i} f(s^i_t) / \sum_i T_i`, which weights an episode by its
+length and estimates the distance under the occupancy measure normalised by
+:math:`\mathbb E[T]` (consistent, biased at finite sample size).  The default is the
+theorem's per-trajectory estimator.
 
 Relative uniqueness divides by the mean uniqueness of the PPO policies, as the talk does.
 
@@ -29,17 +37,53 @@ import numpy as np
 from .ppo import PointRoutesBatch, collect, intrinsic_reward, train_ppo
 from .rng import spawn_seeds
 
-__all__ = ["DEFAULT_METHODS", "evaluate", "uniqueness_experiment", "main"]
+__all__ = ["DEFAULT_METHODS", "trajectory_uniqueness", "evaluate", "uniqueness_experiment", "main"]
 
 DEFAULT_METHODS = (("PPO", "ppo", {}), ("WSR", "wsr", {"alpha": 0.95}), ("TNB", "tnb", {}), ("IPD", "ipd", {"r0": 0.5}))
 """(label, method, keyword arguments) of the compared learners."""
 
 
-def evaluate(policy, references, batch_env, max_steps: int, rng, metric_std: float = 0.3):
-    """(mean task return, uniqueness) of ``policy`` on its own stochastic episodes."""
+def trajectory_uniqueness(r_int, alive) -> np.ndarray:
+    r"""Theorem 4.3's single-trajectory estimate for each episode, shape (N,).
+
+    :math:`\hat U_i = \frac{1}{T_i}\sum_{t < T_i} r_{int}(s^i_t)`, the mean of the per-state
+    distance over the :math:`T_i` steps episode ``i`` actually took.
+
+    Parameters
+    ----------
+    r_int : ndarray (T, N)
+        Per-state distance to the nearest reference at every step of ``N`` episodes.
+    alive : ndarray (T, N) of bool
+        Whether episode ``i`` was still running at step ``t`` (True at ``t = 0``).
+    """
+    r_int, alive = np.asarray(r_int, dtype=float), np.asarray(alive)
+    if r_int.ndim != 2 or r_int.shape != alive.shape or alive.dtype != bool:
+        raise ValueError(f"r_int and alive must be (T, N) arrays, alive boolean; got shapes {r_int.shape}, "
+                         f"{alive.shape} and dtype {alive.dtype}")
+    n_steps = alive.sum(axis=0)
+    if np.any(n_steps == 0):
+        raise ValueError("every episode must take at least one step (alive[0] must be True)")
+    return np.where(alive, r_int, 0.0).sum(axis=0) / n_steps
+
+
+def evaluate(policy, references, batch_env, max_steps: int, rng, metric_std: float = 0.3,
+             estimator: str = "trajectory"):
+    """(mean task return, uniqueness) of ``policy`` on its own stochastic episodes.
+
+    ``estimator="trajectory"`` averages :func:`trajectory_uniqueness` over the episodes
+    (Theorem 4.3); ``"pooled"`` averages the distance over all visited states of all
+    episodes together (a ratio estimator; see the module docstring).
+    """
+    if estimator not in ("trajectory", "pooled"):
+        raise ValueError(f"estimator must be 'trajectory' or 'pooled'; got {estimator!r}")
     ro = collect(policy, batch_env, max_steps, rng)
-    obs = ro.obs.reshape(-1, ro.obs.shape[-1])[ro.alive.reshape(-1)]
-    return float(ro.episode_returns().mean()), float(intrinsic_reward(policy, references, obs, metric_std).mean())
+    r_int = intrinsic_reward(policy, references, ro.obs.reshape(-1, ro.obs.shape[-1]), metric_std)
+    r_int = r_int.reshape(ro.alive.shape)
+    if estimator == "trajectory":
+        u = trajectory_uniqueness(r_int, ro.alive).mean()
+    else:
+        u = r_int[ro.alive].mean()
+    return float(ro.episode_returns().mean()), float(u)
 
 
 def uniqueness_experiment(*, n_refs: int = 1, n_seeds: int = 4, n_iters: int = 80, methods=DEFAULT_METHODS,
