@@ -34,7 +34,7 @@ from scipy import integrate, special
 
 from .rng import as_generator
 
-__all__ = ["simulate_ou", "first_hitting_times", "hitting_times_monitored", "normalise", "fht_density", "fht_cdf", "mean_fht",
+__all__ = ["simulate_ou", "first_hitting_times", "hitting_times_monitored", "normalise", "fht_density", "fht_cdf", "fht_quantile", "mean_fht",
            "mean_fht_original", "fht_density_original"]
 
 
@@ -153,6 +153,22 @@ def fht_cdf(t, s0):
     tt = np.where(t > 0, t, 1.0)
     # e^{2t} - 1 = e^{2t}(1 - e^{-2t}); erfc(x e^{-t} / sqrt(2(1 - e^{-2t}))) avoids overflow for large t
     return np.where(t > 0, special.erfc(x * np.exp(-tt) / np.sqrt(2 * -np.expm1(-2 * tt))), 0.0)
+
+
+def fht_quantile(q, s0):
+    r"""The ``q``-quantile of the normalised first hitting time, the inverse of :func:`fht_cdf`.
+
+    Solving :math:`\operatorname{erfc}\big(x e^{-t}/\sqrt{2(1 - e^{-2t})}\big) = q` for :math:`t`:
+    with :math:`z = \operatorname{erfc}^{-1}(q)`, :math:`t_q = \tfrac12\ln\big(1 + x^2/(2z^2)\big)`
+    (the Lévy quantile :math:`x^2/2z^2` of the Brownian hitting time, through the time
+    change :math:`\tilde\tau = \frac12\ln(1 + U)`).  ``q`` in (0, 1).
+    """
+    x = _check_x(s0)
+    q = np.asarray(q, dtype=float)
+    if np.any(~(q > 0)) or np.any(~(q < 1)):
+        raise ValueError("q must lie strictly between 0 and 1")
+    z = special.erfcinv(q)
+    return 0.5 * np.log1p(x ** 2 / (2 * z ** 2))
 
 
 def mean_fht(s0):

@@ -98,3 +98,18 @@ def test_bad_input(call, msg):
 def test_first_hitting_times_on_a_hand_made_path():
     paths = np.array([[3.0, 2.0, 0.5, -1.0], [3.0, 2.5, 2.0, 1.5]])
     np.testing.assert_array_equal(ou.first_hitting_times(paths, 1.0, 0.1), [0.2, np.inf])
+
+
+def test_quantile_inverts_the_cdf_and_the_integrated_density():
+    from scipy.optimize import brentq
+    q = np.array([0.01, 0.1, 0.5, 0.9, 0.99])
+    for x in (0.05, 1.0, 4.0, 20.0):
+        np.testing.assert_allclose(ou.fht_cdf(ou.fht_quantile(q, x), x), q, rtol=1e-10)
+        # independently: invert the quadrature of the density (integrated in u = log t)
+        mass = lambda t: integrate.quad(lambda u: ou.fht_density(np.exp(u), x) * np.exp(u), -40, np.log(t),
+                                        limit=400)[0]
+        for qi in (0.1, 0.5, 0.9):
+            t_q = brentq(lambda t: mass(t) - qi, 1e-8, 50, xtol=1e-12)
+            assert abs(float(ou.fht_quantile(qi, x)) - t_q) < 1e-7 * max(1.0, t_q)
+    with pytest.raises(ValueError, match="q must"):
+        ou.fht_quantile(1.0, 1.0)
