@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from course_lib.hybrid import actor_critic as ac
+from course_lib.pg import exact
 from course_lib.pg.kimura import kimura
 from course_lib.pg.lab import lab_problems
 
@@ -48,3 +49,95 @@ def test_bad_inputs():
         ac.konda_actor_critic(MDP, FULL, critic_rate=0.1, actor_rate=0.1, n_steps=10, recurrent_state=9)
     with pytest.raises(FloatingPointError, match="diverged"):
         ac.kimura_actor_critic(MDP, FULL, alpha_p=1.0, alpha_v=1e300, gamma=0.9, beta=0.9, n_steps=50, rng=0)
+
+
+def test_konda_follows_3_31_to_3_36_literally():
+    # two steps by hand on the same random numbers: features at theta_k, TD error and actor with w_k
+    from course_lib.pg._common import Simulator
+    theta0 = np.random.default_rng(4).normal(size=FULL.shape)
+    cr, ar, lam, C = 0.3, 0.2, 0.5, 0.05                                      # small C: Gamma(w) < 1 is used
+    res = ac.konda_actor_critic(MDP, FULL, critic_rate=cr, actor_rate=ar, lam=lam, C=C, n_steps=3, n_runs=2,
+                                theta0=theta0, rng=9, n_evals=2)
+    sim = Simulator(MDP, FULL, 2, 9, None)
+    theta = np.repeat(theta0[None], 2, 0)
+    w, eta, M = np.zeros((2, 8)), np.zeros(2), 8
+    x, u = sim.act(theta)
+    Z = FULL.grad_log_prob(theta, x, u).reshape(2, M)
+    for _ in range(3):
+        c = sim.step(u)
+        x1, u1 = sim.act(theta)
+        phi = FULL.grad_log_prob(theta, x, u).reshape(2, M)
+        phi1 = FULL.grad_log_prob(theta, x1, u1).reshape(2, M)
+        d = c - eta + np.einsum("ri,ri->r", w, phi1) - np.einsum("ri,ri->r", w, phi)          # (3.33)
+        gam = np.array([min(1.0, C / np.linalg.norm(wr)) if np.linalg.norm(wr) > 0 else 1.0 for wr in w])
+        theta = theta + ar * (gam * np.einsum("ri,ri->r", w, phi1))[:, None, None] * phi1.reshape(theta.shape)
+        eta, w, Z = eta + cr * (c - eta), w + cr * d[:, None] * Z, lam * Z + phi1            # (3.31), (3.32), (3.35)
+        x, u = x1, u1
+    np.testing.assert_allclose(res.theta, theta, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(res.extra["w"], w, rtol=1e-12, atol=1e-14)
+    assert np.abs(res.theta - theta0).max() > 1e-3                           # the actor did move
+
+
+def test_kimura_expected_step_is_the_beta_gradient_for_any_critic():
+    rng = np.random.default_rng(5)
+    for policy in (FULL, ALIASED):
+        theta = rng.normal(size=policy.shape)
+        for V in (np.zeros(policy.n_obs), rng.normal(size=policy.n_obs) * 3):
+            np.testing.assert_allclose(ac.kimura_expected_step(MDP, policy, theta, V, gamma=0.8, beta=0.8),
+                                       exact.beta_gradient(MDP, policy, theta, 0.8), atol=1e-12)
+        # gamma != beta: a non-constant critic enters the mean step (a constant one never does)
+        g1 = ac.kimura_expected_step(MDP, policy, theta, np.zeros(policy.n_obs), gamma=0.5, beta=0.8)
+        g2 = ac.kimura_expected_step(MDP, policy, theta, np.arange(policy.n_obs) * 2.0, gamma=0.5, beta=0.8)
+        assert np.abs(g1 - g2).max() > 1e-3
+
+
+def test_kimura_expected_step_matches_a_long_simulation():
+    from course_lib.pg._common import fixed_policy_simulator
+    rng = np.random.default_rng(3)
+    theta, V, gamma, beta = rng.normal(size=ALIASED.shape) * 0.5, rng.normal(size=ALIASED.n_obs), 0.8, 0.6
+    sim, th = fixed_policy_simulator(MDP, ALIASED, theta, 64, 7, "stationary")
+    D, acc, n = np.zeros_like(th), np.zeros_like(th), 0
+    for t in range(6000):
+        obs, a = sim.act(th)
+        D = ALIASED.grad_log_prob(th, obs, a) + beta * D                          # (3.27)-(3.28)
+        r = sim.step(a)
+        td = r + gamma * V[ALIASED.obs_of[sim.s]] - V[obs]                       # (3.26)
+        if t >= 100:
+            acc, n = acc + td[:, None, None] * D, n + 1
+    est = acc / n
+    z = (est.mean(0) - ac.kimura_expected_step(MDP, ALIASED, theta, V, gamma=gamma, beta=beta)) / (
+        est.std(0, ddof=1) / 8)
+    assert np.abs(z).max() < 4.5
+
+
+def test_konda_expected_step_td1_is_the_gradient_and_td_lambda_tends_to_it():
+    rng = np.random.default_rng(6)
+    for policy in (FULL, ALIASED):
+        theta = rng.normal(size=policy.shape)
+        grad = exact.average_reward_gradient(MDP, policy, theta)
+        np.testing.assert_allclose(ac.konda_expected_step(MDP, policy, theta)[0], grad, atol=1e-12)
+        errs = [np.abs(ac.konda_expected_step(MDP, policy, theta, lam=lam)[0] - grad).max() for lam in (0.5, 0.9, 0.99)]
+        assert errs[0] > errs[1] > errs[2] and errs[0] > 1e-3 * np.abs(grad).max()
+
+
+def test_konda_critic_settles_at_the_td_lambda_fixed_point():
+    # actor frozen (tiny rate): the simulated critic's direction is the TD(0.5) formula's, not grad eta
+    theta = np.random.default_rng(3).normal(size=FULL.shape) * 0.5
+    res = ac.konda_actor_critic(MDP, FULL, critic_rate=0.01, actor_rate=1e-12, n_steps=15_000, n_runs=16, lam=0.5,
+                                theta0=theta, rng=5, n_evals=2)
+    P, D, psi, _ = ac._state_action_chain(MDP, FULL, theta)
+    dirs = np.array([psi.T @ (D * (psi @ w)) for w in res.extra["w"]])
+    mean, se = dirs.mean(0), dirs.std(0, ddof=1) / 4
+    g = ac.konda_expected_step(MDP, FULL, theta, lam=0.5)[0].reshape(-1)
+    grad = exact.average_reward_gradient(MDP, FULL, theta).reshape(-1)
+    assert np.abs((mean - g) / se).max() < 4.5
+    assert np.abs((mean - grad) / se).max() > 10
+
+
+def test_expected_step_bad_inputs():
+    with pytest.raises(ValueError, match="V must"):
+        ac.kimura_expected_step(MDP, ALIASED, ALIASED.zeros(), np.zeros(4), gamma=0.9, beta=0.9)
+    with pytest.raises(ValueError, match="theta must"):
+        ac.konda_expected_step(MDP, FULL, np.zeros(3))
+    with pytest.raises(ValueError, match="lam"):
+        ac.konda_expected_step(MDP, FULL, FULL.zeros(), lam=1.0)

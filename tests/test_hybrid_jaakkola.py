@@ -58,3 +58,40 @@ def test_bad_inputs():
         jk.mc_observation_q(MDP, ALIASED.obs_of, np.full((3, 2), 0.5), n_steps=10, horizon=20)
     with pytest.raises(ValueError, match="epsilon"):
         jk.jaakkola(MDP, ALIASED.obs_of, np.full((3, 2), 0.5), epsilon=0.0, n_iters=1)
+
+
+def test_online_jaakkola_improves_and_is_reproducible():
+    pi0 = np.full((3, 2), 0.5)
+    a = jk.jaakkola_online(MDP, ALIASED.obs_of, pi0, epsilon=0.01, horizon=20, q_rate=0.1, n_steps=4000, n_runs=8,
+                           rng=3, n_evals=5)
+    b = jk.jaakkola_online(MDP, ALIASED.obs_of, pi0, epsilon=0.01, horizon=20, q_rate=0.1, n_steps=4000, n_runs=8,
+                           rng=3, n_evals=5)
+    np.testing.assert_array_equal(a[2], b[2])
+    steps, eta, pi = a
+    assert steps[0] == 0 and steps[-1] == 4000 and eta.shape == (8, len(steps))
+    np.testing.assert_allclose(pi.sum(-1), 1.0)
+    np.testing.assert_allclose(eta[:, -1], [jk.observation_q(MDP, ALIASED.obs_of, p)[2] for p in pi])
+    gain = eta[:, -1] - eta[:, 0]
+    assert gain.mean() > 4 * gain.std(ddof=1) / np.sqrt(8)
+
+
+def test_online_jaakkola_bad_inputs():
+    pi0 = np.full((3, 2), 0.5)
+    with pytest.raises(ValueError, match="epsilon"):
+        jk.jaakkola_online(MDP, ALIASED.obs_of, pi0, epsilon=0.0, horizon=5, q_rate=0.1, n_steps=10)
+    with pytest.raises(ValueError, match="q_rate"):
+        jk.jaakkola_online(MDP, ALIASED.obs_of, pi0, epsilon=0.1, horizon=5, q_rate=1.5, n_steps=10)
+    with pytest.raises(ValueError, match="pi must"):
+        jk.jaakkola_online(MDP, ALIASED.obs_of, np.full((2, 2), 0.5), epsilon=0.1, horizon=5, q_rate=0.1,
+                           n_steps=10)
+
+
+def test_truncated_q_starts_at_the_reward_and_tends_to_the_differential_q():
+    pi = np.array([[0.3, 0.7], [0.6, 0.4], [0.5, 0.5]])
+    Q, V, eta, d_obs = jk.observation_q(MDP, ALIASED.obs_of, pi)
+    d = MDP.stationary_distribution(pi[ALIASED.obs_of])
+    one = jk.truncated_observation_q(MDP, ALIASED.obs_of, pi, 1)             # H = 1: E[r(s, a) | m] - eta
+    r_m = np.stack([np.bincount(ALIASED.obs_of, weights=d * MDP.R[:, a]) for a in range(2)], 1) / d_obs[:, None]
+    np.testing.assert_allclose(one, r_m - eta, atol=1e-12)
+    np.testing.assert_allclose(jk.truncated_observation_q(MDP, ALIASED.obs_of, pi, 300), Q, atol=1e-10)
+    assert np.abs(jk.truncated_observation_q(MDP, ALIASED.obs_of, pi, 3) - Q).max() > 1e-3

@@ -71,3 +71,27 @@ def test_bad_inputs():
         vp.vaps(MDP, MU0, alpha=0.1, beta=0.5, tau=0.0, n_steps=10)
     with pytest.raises(FloatingPointError, match="diverged"):
         vp.vaps(MDP, MU0, alpha=1e300, beta=0.0, n_steps=200, rng=0)
+
+
+def test_vaps_objective_gradient_is_the_mean_update():
+    from course_lib.gradcheck import numerical_gradient
+    tau, rng = 0.7, np.random.default_rng(2)
+    Q = rng.normal(0, 0.3, (4, 2))
+    Q[3] = 0.0
+    for beta, b in ((0.0, 0.0), (0.5, 0.2), (1.0, 0.2)):
+        g = -numerical_gradient(lambda q: vp.vaps_objective(MDP, MU0, q, beta=beta, tau=tau, baseline=b), Q)[:3]
+        U = vp.vaps_episode_updates(MDP, MU0, Q, beta=beta, tau=tau, baseline=b, n_episodes=6000, rng=rng)[:, :3]
+        z = (U.mean(0) - g) / (U.std(0, ddof=1) / np.sqrt(len(U)))
+        assert np.abs(z).max() < 4.5, (beta, z)
+
+
+def test_vaps_objective_vanishes_at_a_bellman_solution_when_beta_is_zero():
+    Q, tau = np.zeros((4, 2)), 0.7
+    for _ in range(2000):
+        Q = MDP.R + MDP.gamma * MDP.P @ (vp.boltzmann(Q, tau) * Q).sum(-1)
+    assert abs(vp.vaps_objective(MDP, MU0, Q, beta=0.0, tau=tau)) < 1e-18
+    assert vp.vaps_objective(MDP, MU0, Q + 0.1 * np.eye(4, 2), beta=0.0, tau=tau) > 1e-4
+    # beta = 1, b = 0: minus the discounted return of the Boltzmann policy
+    pi = vp.boltzmann(Q, tau)
+    J = MU0 @ MDP.policy_evaluation(pi)
+    np.testing.assert_allclose(vp.vaps_objective(MDP, MU0, Q, beta=1.0, tau=tau), -J, rtol=1e-10)

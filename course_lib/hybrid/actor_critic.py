@@ -32,7 +32,27 @@ TD(1), :math:`Z_{k+1} = Z_k + \phi` reset to :math:`\phi` on visiting a recurren
 
 .. math:: \theta_{k+1} = \theta_k + \beta_k\,\Gamma(w_k)\, w_k^T\phi(X_{k+1}, U_{k+1})\,\psi(X_{k+1}, U_{k+1}) \qquad (3.36)
 
-with :math:`\Gamma(w) = \min(1, C/\|w\|)` keeping the actor's steps bounded.
+with :math:`\Gamma(w) = \min(1, C/\|w\|)` keeping the actor's steps bounded.  As (3.33)-(3.36)
+are printed, every feature of step :math:`k` is taken at :math:`\theta_k` and both the TD
+error and the actor's step use the critic weights :math:`w_k` from *before* their update;
+:func:`konda_actor_critic` does exactly that.
+
+**Expected steps.**  On the state-action chain :math:`P_{(s,a),(s',a')} = P(s'|s,a)\pi(a'|s')`
+with stationary weights :math:`D = \operatorname{diag}(d(s)\pi(a|s))` and the compatible
+features :math:`\Psi` (rows :math:`\psi(s,a)`), the mean actor steps at a fixed
+:math:`\theta` have closed forms, used to say which estimates are biased:
+
+* Kimura's actor with a critic :math:`\tilde V` (:func:`kimura_expected_step`):
+  :math:`E[\delta_t D(t)] = \Psi^TD(I - \beta P)^{-1}\bar\delta` with
+  :math:`\bar\delta(s,a) = r(s,a) + \gamma\sum_{s'}P(s'|s,a)\tilde V(y(s')) - \tilde V(y(s))`.  For
+  :math:`\gamma = \beta` the critic's part is :math:`-\Psi^TD\tilde V = 0`
+  (:math:`\sum_a\pi\psi = 0`): the mean is Baxter and Bartlett's :math:`\nabla_\beta\eta` whatever
+  the critic.
+* Konda's actor at the fixed point :math:`w_\lambda` of its TD(:math:`\lambda`) critic,
+  :math:`\Psi^TD(I - \lambda P)^{-1}[(r - \eta) + (P - I)\Psi w] = 0` (Tsitsiklis and Van Roy's
+  average-reward TD), moves along :math:`\Psi^TD\Psi w_\lambda` (:func:`konda_expected_step`);
+  for TD(1) :math:`\Psi w_1` is the :math:`D`-projection of :math:`\tilde Q`, so the step is
+  :math:`\Psi^TD\tilde Q = \nabla\eta` exactly.
 
 =============  ============  ==========================================
 array          shape         meaning
@@ -47,9 +67,11 @@ from __future__ import annotations
 import numpy as np
 
 from .._checks import check_int, check_real
+from ..pg import exact
 from ..pg._common import Recorder, Simulator, initial_theta
 
-__all__ = ["kimura_actor_critic", "kimura_equivalent", "konda_actor_critic"]
+__all__ = ["kimura_actor_critic", "kimura_equivalent", "konda_actor_critic", "kimura_expected_step",
+           "konda_expected_step"]
 
 
 def kimura_actor_critic(mdp, policy, *, alpha_p: float, alpha_v: float, gamma: float, beta: float, n_steps: int,
@@ -99,26 +121,83 @@ def konda_actor_critic(mdp, policy, *, critic_rate: float, actor_rate: float, n_
     sim = Simulator(mdp, policy, n_runs, rng, mu0)
     theta = initial_theta(policy, theta0, n_runs)
     M = int(np.prod(policy.shape))
-    w, eta_hat = np.zeros((n_runs, M)), np.zeros(n_runs)
-    obs, a = sim.act(theta)
-    phi = policy.grad_log_prob(theta, obs, a).reshape(n_runs, M)
-    Z = phi.copy()
+    w, eta_hat = np.zeros((n_runs, M)), np.zeros(n_runs)                  # r_0 and alpha_0 of the thesis
+    obs, a = sim.act(theta)                                                # X_0, U_0 ~ pi_{theta_0}
+    Z = policy.grad_log_prob(theta, obs, a).reshape(n_runs, M)
     rec = Recorder(mdp, policy, n_steps, n_evals, "Konda's actor-critic")
     for t in range(n_steps):
         rec.record(t, theta)
-        r = sim.step(a)
-        obs_next, a_next = sim.act(theta)
-        phi_next = policy.grad_log_prob(theta, obs_next, a_next).reshape(n_runs, M)
-        d = r - eta_hat + (w * phi_next).sum(1) - (w * phi).sum(1)                           # (3.33)
-        eta_hat = eta_hat + critic_rate * (r - eta_hat)                                        # (3.31)
-        w = w + critic_rate * d[:, None] * Z                                                   # (3.32)
-        if lam is None:                                                                        # (3.34)
+        r = sim.step(a)                                                    # reward of (X_k, U_k); X_{k+1}
+        obs_next, a_next = sim.act(theta)                                  # U_{k+1} ~ pi_{theta_k}
+        # every feature of step k is taken at theta_k, and both updates use w_k = r_k
+        phi = policy.grad_log_prob(theta, obs, a).reshape(n_runs, M)                 # phi_{theta_k}(X_k, U_k)
+        phi_next = policy.grad_log_prob(theta, obs_next, a_next).reshape(n_runs, M)  # phi_{theta_k}(X_{k+1}, U_{k+1})
+        q_hat = (w * phi_next).sum(1)                                      # r_k' phi_{theta_k}(X_{k+1}, U_{k+1})
+        d = r - eta_hat + q_hat - (w * phi).sum(1)                                   # (3.33)
+        gain = np.minimum(1.0, C / np.maximum(np.linalg.norm(w, axis=1), 1e-300))    # Gamma(r_k)
+        theta_next = theta + actor_rate * (gain * q_hat)[:, None, None] * phi_next.reshape(theta.shape)  # (3.36)
+        eta_hat = eta_hat + critic_rate * (r - eta_hat)                              # (3.31)
+        w = w + critic_rate * d[:, None] * Z                                         # (3.32): r_k + gamma_k d_k Z_k
+        if lam is None:                                                              # (3.34)
             Z = np.where((sim.s == recurrent_state)[:, None], phi_next, Z + phi_next)
-        else:                                                                                  # (3.35)
+        else:                                                                        # (3.35)
             Z = lam * Z + phi_next
-        gain = np.minimum(1.0, C / np.maximum(np.linalg.norm(w, axis=1), 1e-300))           # Gamma(w)
-        q_hat = (w * phi_next).sum(1)
-        theta = theta + actor_rate * (gain * q_hat)[:, None, None] * phi_next.reshape(theta.shape)   # (3.36)
-        a, phi = a_next, phi_next
+        theta, obs, a = theta_next, obs_next, a_next
     rec.record(n_steps, theta)
     return rec.result(theta, w=w, eta_hat=eta_hat)
+
+
+def _state_action_chain(mdp, policy, theta):
+    """``(P, D, Psi, pi)``: the chain on pairs (SA, SA), stationary pair weights (SA,), features (SA, M)."""
+    exact._check(mdp, policy)
+    theta = np.asarray(theta, dtype=float)
+    if theta.shape != policy.shape:
+        raise ValueError(f"theta must have shape {policy.shape}; got {theta.shape}")
+    pi = policy.state_matrix(theta)
+    S, A = pi.shape
+    P = (mdp.P[:, :, :, None] * pi[None, None]).reshape(S * A, S * A)
+    D = (mdp.stationary_distribution(pi)[:, None] * pi).reshape(-1)
+    psi = (policy.state_grad(theta) / pi[:, :, None, None]).reshape(S * A, -1)
+    return P, D, psi, pi
+
+
+def kimura_expected_step(mdp, policy, theta, V, *, gamma: float, beta: float) -> np.ndarray:
+    r"""Stationary mean of Kimura's actor step :math:`\delta_tD(t)` (3.26)-(3.29) at fixed ``theta`` and critic ``V``.
+
+    :math:`\Psi^TD(I - \beta P)^{-1}\bar\delta`, shape (K, A) (per unit :math:`\alpha_p`); ``V`` has one
+    value per observation.  With ``gamma == beta`` it equals :func:`course_lib.pg.exact.beta_gradient`
+    for every ``V``.
+    """
+    gamma = check_real("gamma", gamma, low=0.0, high=1.0, high_open=True)
+    beta = check_real("beta", beta, low=0.0, high=1.0, high_open=True)
+    P, D, psi, pi = _state_action_chain(mdp, policy, theta)
+    V = np.asarray(V, dtype=float)
+    if V.shape != (policy.n_obs,):
+        raise ValueError(f"V must have one value per observation, shape ({policy.n_obs},); got {V.shape}")
+    v_s = V[policy.obs_of]                                                  # V(y(s)), (S,)
+    delta = mdp.R + gamma * mdp.P @ v_s - v_s[:, None]                      # mean TD error (3.26) given (s, a)
+    u = np.linalg.solve(np.eye(len(D)) - beta * P, delta.reshape(-1))       # sum_k beta^k E[delta_{t+k} | s_t, a_t]
+    return (psi.T @ (D * u)).reshape(policy.shape)
+
+
+def konda_expected_step(mdp, policy, theta, *, lam=None):
+    r"""Konda's critic fixed point and the actor's mean direction (3.36) at fixed ``theta``.
+
+    ``lam=None`` is TD(1) (3.34): :math:`\Psi w` is the :math:`D`-weighted projection of the
+    differential :math:`\tilde Q`.  Otherwise TD(``lam``) (3.35):
+    :math:`\Psi^TD(I - \lambda P)^{-1}[(r - \eta) + (P - I)\Psi w] = 0`.  Returns
+    ``(direction, w)``: :math:`\Psi^TD\Psi w` of shape (K, A) (the mean of
+    :math:`w^T\phi\,\psi`, before the factor :math:`\Gamma`) and ``w`` (K*A,), minimum norm.
+    """
+    if lam is not None:
+        lam = check_real("lam", lam, low=0.0, high=1.0, high_open=True)
+    P, D, psi, pi = _state_action_chain(mdp, policy, theta)
+    q, eta, _ = exact.differential_q(mdp, policy, theta)
+    DPsi = D[:, None] * psi
+    if lam is None:
+        w, *_ = np.linalg.lstsq(psi.T @ DPsi, DPsi.T @ q.reshape(-1), rcond=None)
+    else:
+        I = np.eye(len(D))
+        M = np.linalg.solve(I - lam * P, np.column_stack([mdp.R.reshape(-1) - eta, (P - I) @ psi]))
+        w, *_ = np.linalg.lstsq(-(DPsi.T @ M[:, 1:]), DPsi.T @ M[:, 0], rcond=None)   # A w = b
+    return (psi.T @ DPsi @ w).reshape(policy.shape), w

@@ -21,7 +21,9 @@ the state weighting :math:`d(m)` dropped: for small :math:`\epsilon` it cannot d
 :func:`observation_q` computes :math:`Q(m, a)` exactly from the model (the stationary
 :math:`d(s|m)` averages the hidden states sharing an observation); :func:`mc_observation_q`
 estimates it from one long batched simulation, with the average reward replaced by its
-running estimate, as the thesis describes.
+running estimate, as the thesis describes; :func:`jaakkola_online` is the on-line version the
+thesis mentions, "where the policy is changed at the same time with the calculation of the
+Q-values".
 """
 from __future__ import annotations
 
@@ -31,7 +33,8 @@ from ..mdp import FiniteMDP, _inverse_cdf
 from .._checks import check_int, check_real
 from ..rng import as_generator
 
-__all__ = ["project_simplex", "observation_q", "mc_observation_q", "jaakkola"]
+__all__ = ["project_simplex", "observation_q", "truncated_observation_q", "mc_observation_q", "jaakkola",
+           "jaakkola_online"]
 
 
 def project_simplex(v) -> np.ndarray:
@@ -70,6 +73,31 @@ def observation_q(mdp: FiniteMDP, obs_of, pi):
     Q = np.stack([np.bincount(obs_of, weights=d * q_s[:, a], minlength=n_obs) for a in range(mdp.n_actions)], 1)
     Q = Q / np.maximum(d_obs, 1e-300)[:, None]
     return Q, (pi * Q).sum(1), eta, d_obs
+
+
+def truncated_observation_q(mdp: FiniteMDP, obs_of, pi, horizon: int) -> np.ndarray:
+    r"""Exact mean of the truncated differential return with the *true* :math:`\eta`, on observations (n_obs, A).
+
+    :math:`Q_H(s,a) = \sum_{k<H}E[r_{t+k} - \eta \mid s_t = s, a_t = a]`, averaged over the states of
+    each observation with the stationary :math:`d(s|m)`; tends to :func:`observation_q`'s ``Q``
+    as ``horizon`` grows.  :func:`mc_observation_q` estimates it, except that it uses
+    :math:`\hat\eta` for :math:`\eta`.
+    """
+    obs_of = np.asarray(obs_of)
+    n_obs = obs_of.max() + 1
+    pi = _check_policy(pi, n_obs, mdp.n_actions)
+    horizon = check_int("horizon", horizon)
+    pi_s = pi[obs_of]
+    P_pi, r_pi = mdp.transition_matrix(pi_s), mdp.reward_vector(pi_s)
+    d = mdp.stationary_distribution(pi_s)
+    eta = float(d @ r_pi)
+    u, q_s = r_pi - eta, mdp.R - eta                                          # k = 0
+    for _ in range(1, horizon):
+        q_s = q_s + mdp.P @ u                                                 # E[r_{t+k} - eta | s, a]
+        u = P_pi @ u
+    d_obs = np.bincount(obs_of, weights=d, minlength=n_obs)
+    Q = np.stack([np.bincount(obs_of, weights=d * q_s[:, a], minlength=n_obs) for a in range(mdp.n_actions)], 1)
+    return Q / np.maximum(d_obs, 1e-300)[:, None]
 
 
 def mc_observation_q(mdp: FiniteMDP, obs_of, pi, *, n_steps: int, horizon: int, n_runs: int = 32, rng=None):
@@ -124,3 +152,54 @@ def jaakkola(mdp: FiniteMDP, obs_of, pi0, *, epsilon: float, n_iters: int, tol: 
         policies.append(pi.copy())
         etas.append(observation_q(mdp, obs_of, pi)[2])
     return policies, np.array(etas)
+
+
+def jaakkola_online(mdp: FiniteMDP, obs_of, pi0, *, epsilon: float, horizon: int, q_rate: float, n_steps: int,
+                    n_runs: int = 1, n_evals: int = 50, rng=None):
+    r"""On-line (3.16)-(3.17): the policy moves at every step while the Monte-Carlo Q-values are being computed.
+
+    Each of ``n_runs`` independent learners follows its own policy along one path.  When the
+    pair :math:`(m_t, a_t)` has ``horizon`` rewards behind it, its truncated differential return
+    :math:`G = \sum_{k<H} r_{t+k} - H\hat\eta` (with the running average :math:`\hat\eta` of all
+    rewards so far) moves :math:`Q(m_t, a_t)` by ``q_rate`` :math:`(G - Q)`, and the row
+    :math:`\pi(\cdot|m_t)` takes the step (3.17) with those current estimates, projected onto the
+    simplex.  Returns ``(steps, eta, pi)``: checkpoints (E,), the exact :math:`\eta` of every run's
+    policy there (R, E), and the final policies (R, n_obs, A).
+    """
+    epsilon = check_real("epsilon", epsilon, low=0.0, low_open=True)
+    q_rate = check_real("q_rate", q_rate, low=0.0, low_open=True, high=1.0)
+    horizon, n_steps, n_runs = check_int("horizon", horizon), check_int("n_steps", n_steps), check_int("n_runs", n_runs)
+    n_evals = check_int("n_evals", n_evals, low=2)
+    obs_of = np.asarray(obs_of)
+    n_obs, A = obs_of.max() + 1, mdp.n_actions
+    pi = np.repeat(_check_policy(pi0, n_obs, A)[None], n_runs, 0)          # (R, n_obs, A)
+    g = as_generator(rng)
+    cum_P = np.cumsum(mdp.P, axis=2)
+    runs = np.arange(n_runs)
+    s = g.integers(mdp.n_states, size=n_runs)
+    Q = np.zeros((n_runs, n_obs, A))
+    buf_m, buf_a = np.zeros((horizon, n_runs), int), np.zeros((horizon, n_runs), int)
+    buf_r = np.zeros((horizon, n_runs))
+    total = np.zeros(n_runs)
+    steps = np.unique(np.linspace(0, n_steps, n_evals).astype(int))
+    due, etas = set(steps.tolist()), []
+    for t in range(n_steps):
+        if t in due:
+            etas.append([observation_q(mdp, obs_of, p)[2] for p in pi])
+        m = obs_of[s]
+        a = _inverse_cdf(np.cumsum(pi[runs, m], axis=1), g.random(n_runs))
+        r = mdp.R[s, a]
+        s = _inverse_cdf(cum_P[s, a], g.random(n_runs))
+        j = t % horizon
+        buf_m[j], buf_a[j], buf_r[j] = m, a, r
+        total += r
+        if t + 1 >= horizon:                                                # the pair of step t - H + 1 is complete
+            k = (t + 1) % horizon
+            m0, a0 = buf_m[k], buf_a[k]
+            G = buf_r.sum(0) - horizon * total / (t + 1)                    # running average-reward estimate
+            Q[runs, m0, a0] += q_rate * (G - Q[runs, m0, a0])
+            q = Q[runs, m0]                                                 # (R, A)
+            adv = q - (pi[runs, m0] * q).sum(1, keepdims=True)
+            pi[runs, m0] = project_simplex(pi[runs, m0] + epsilon * adv)   # (3.17), then projection
+    etas.append([observation_q(mdp, obs_of, p)[2] for p in pi])
+    return steps, np.array(etas).T, pi

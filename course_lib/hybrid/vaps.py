@@ -46,7 +46,7 @@ from ..mdp import FiniteMDP, _inverse_cdf
 from .._checks import check_int, check_real
 from ..rng import as_generator
 
-__all__ = ["boltzmann", "vaps_grad_terms", "vaps", "vaps_episode_updates", "sarsa_bellman_residual"]
+__all__ = ["boltzmann", "vaps_grad_terms", "vaps", "vaps_episode_updates", "sarsa_bellman_residual", "vaps_objective"]
 
 
 def boltzmann(Q, tau: float) -> np.ndarray:
@@ -178,3 +178,34 @@ def sarsa_bellman_residual(mdp: FiniteMDP, Q, tau: float) -> np.ndarray:
     Q = np.asarray(Q, dtype=float)
     v = (boltzmann(Q, tau) * Q).sum(-1)
     return Q - (mdp.R + mdp.gamma * mdp.P @ v)
+
+
+def vaps_objective(mdp: FiniteMDP, mu0, Q, *, beta: float, tau: float = 1.0, baseline: float = 0.0) -> float:
+    r"""The expected total error of an episode, :math:`L_\beta(Q) = E\sum_t\epsilon(s_t)` with (3.20)-(3.21), exactly.
+
+    .. math:: L_\beta = (1-\beta)\sum_{s,a}N(s,a)\sum_{s'}P(s'|s,a)\,\tfrac12\bar\delta(s,a,s')^2
+                       + \beta\,\big(b\,E[T] - J\big),
+
+    :math:`N(s,a)` the expected number of visits of :math:`(s,a)` from ``mu0`` (fundamental
+    matrix of the Boltzmann policy), :math:`E[T] = \sum N`, :math:`J = \mu_0^TV^\pi_\gamma`.
+    VAPS's mean update per episode (:func:`vaps_episode_updates`) is :math:`-\nabla_QL_\beta`
+    (Baird and Moore's derivation); for :math:`0 < \beta < 1` it descends a mixture of a
+    Bellman error and the negative return.
+    """
+    beta = check_real("beta", beta, low=0.0, high=1.0)
+    terminal_states, _, _ = _episodes(mdp, mu0, 1, as_generator(0))
+    Q = np.asarray(Q, dtype=float)
+    pi = boltzmann(Q, tau)
+    live = ~terminal_states
+    P_pi = np.einsum("sa,sat->st", pi, mdp.P)[np.ix_(live, live)]
+    visits = np.zeros(mdp.n_states)
+    visits[live] = np.linalg.solve((np.eye(live.sum()) - P_pi).T, np.asarray(mu0, float)[live])
+    N = visits[:, None] * pi                                                  # (S, A)
+    v_next = np.where(terminal_states, 0.0, (pi * Q).sum(1))                  # expected Q(s', .) under pi
+    delta = mdp.R[:, :, None] + mdp.gamma * v_next[None, None, :] - Q[:, :, None]   # (s, a, s')
+    bellman = 0.5 * np.einsum("sa,sat,sat->", N, mdp.P, delta ** 2)
+    V = np.zeros(mdp.n_states)
+    P_all = np.einsum("sa,sat->st", pi, mdp.P)
+    V[live] = np.linalg.solve(np.eye(live.sum()) - mdp.gamma * P_all[np.ix_(live, live)], (pi * mdp.R).sum(1)[live])
+    J = float(np.asarray(mu0, float) @ V)
+    return (1 - beta) * bellman + beta * (baseline * N.sum() - J)

@@ -1,0 +1,33 @@
+import pytest
+
+from course_lib.hybrid import table
+
+
+def test_every_cell_has_a_status_and_evidence_or_says_it_has_none():
+    for method, (_, cells) in table.ROWS.items():
+        assert set(cells) == set(table.COLUMNS), method
+        for column, cell in cells.items():
+            assert cell.status in table.STATUSES, (method, column)
+            assert (cell.label is None) == (cell.status == "not demonstrated"), (method, column)
+            if cell.status == "demonstrated":
+                assert cell.book == cell.thesis, (method, column)
+            if cell.status == "disputed":
+                assert cell.book != cell.thesis, (method, column)
+
+
+def test_rendering_links_demonstrated_strikes_disputed_and_flags_claims():
+    md = table.table_markdown()
+    lines = md.splitlines()
+    assert len(lines) == 2 + len(table.ROWS)
+    assert md.count("not demonstrated here") == len(table.not_demonstrated()) > 0
+    assert md.count("~~") == 2 * len(table.disagreements())
+    for method, column, thesis, book in table.disagreements():
+        assert f"**{book}** (thesis: ~~{thesis}~~)" in md
+    n_links = sum(1 for _, (_, cells) in table.ROWS.items() for c in cells.values() if c.label)
+    assert md.count("](0") == n_links
+
+
+def test_bad_status_is_rejected():
+    bad = table.Cell("Yes", "Yes", "probably", None)
+    with pytest.raises(ValueError, match="status"):
+        table._render(bad, True)
