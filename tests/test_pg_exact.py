@@ -94,3 +94,45 @@ def test_bad_input(call, exc, msg):
     mdp, pol, theta = random_pomdp()
     with pytest.raises(exc, match=msg):
         call(mdp, pol, theta)
+
+
+def test_stationary_gradient_matches_finite_differences():
+    mdp, pol, theta = random_pomdp(5)
+    num = np.stack([fd_grad(lambda th: mdp.stationary_distribution(pol.state_matrix(th))[s], theta)
+                    for s in range(mdp.n_states)])
+    np.testing.assert_allclose(exact.stationary_gradient(mdp, pol, theta), num, atol=1e-8)
+    # d sums to one, so its gradients sum to zero
+    np.testing.assert_allclose(exact.stationary_gradient(mdp, pol, theta).sum(axis=0), 0, atol=1e-12)
+
+
+@pytest.mark.parametrize("baseline", [None, 0.0, 0.7])
+def test_cycle_estimator_mean_is_the_gradient_of_expected_cycle_reward_minus_b_length(baseline):
+    # independent route: E[R] = eta / d(i*), E[T] = 1 / d(i*); differentiate E[R] - b E[T]
+    # by finite differences at fixed b
+    mdp, pol, theta = random_pomdp(6)
+    b = exact.average_reward(mdp, pol, theta) if baseline is None else baseline
+
+    def cycle_value(th):
+        d_star = mdp.stationary_distribution(pol.state_matrix(th))[2]
+        return (exact.average_reward(mdp, pol, th) - b) / d_star
+
+    np.testing.assert_allclose(exact.cycle_estimator_mean(mdp, pol, theta, 2, baseline),
+                               fd_grad(cycle_value, theta), atol=1e-7)
+
+
+def test_cycle_estimator_mean_bad_input():
+    mdp, pol, theta = random_pomdp()
+    with pytest.raises(ValueError, match="reset_state must be a state index"):
+        exact.cycle_estimator_mean(mdp, pol, theta, 5)
+    with pytest.raises(ValueError, match="baseline must be a finite real"):
+        exact.cycle_estimator_mean(mdp, pol, theta, 0, float("nan"))
+
+
+def test_chain_rest_reward():
+    default = chain_mdp()
+    np.testing.assert_array_equal(chain_mdp(rest_reward=[0.1, 0.1, 0.1, 0.1]).R, default.R)
+    changed = chain_mdp(rest_reward=[0.1, 0.1, 3.0, 0.1])
+    assert changed.R[2, 1] == 3.0 and changed.R[1, 1] == 0.1
+    np.testing.assert_array_equal(changed.P, default.P)
+    with pytest.raises(ValueError, match="rest_reward must be 4 finite numbers"):
+        chain_mdp(rest_reward=[1.0, 2.0])

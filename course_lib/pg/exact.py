@@ -18,6 +18,14 @@ With :math:`\pi_\theta(s,a) = \mu_a(\theta, y(s))`, :math:`d` the stationary dis
 
   which tends to :math:`\nabla\eta` as :math:`\beta \to 1` (eq. 3.9): :math:`Q_\beta =
   \eta/(1-\beta) + \tilde Q + o(1)` and :math:`\sum_a \nabla\pi(s,a) = 0` kills the first term;
+* the gradient of the stationary distribution, :math:`\nabla d^T = d^T\,\nabla P_\pi\,Z` with
+  :math:`Z = (I - P_\pi + \mathbf 1 d^T)^{-1}`, and from it the mean of a regenerative-cycle
+  estimator (REINFORCE's episodes, Marbach's cycles) at any baseline :math:`b`,
+
+  .. math:: E\Big[(R - bT)\textstyle\sum_{t<T} e_t\Big] = E[T]\,\nabla\eta + (\eta - b)\,\nabla E[T],
+            \qquad E[T] = 1/d(i^*),
+
+  unbiased (for :math:`E[T]\nabla\eta`) only at :math:`b = \eta`;
 * the discounted start-state objective :math:`J_\gamma = \mu_0^T V^\pi_\gamma` for episodic use,
   :math:`\nabla J_\gamma = \frac{1}{1-\gamma}\sum_s d^\pi_\gamma(s)\sum_a \nabla\pi(s,a)Q^\pi_\gamma(s,a)`.
 
@@ -34,7 +42,7 @@ from ..policies import SoftmaxPolicy
 
 __all__ = ["average_reward", "average_reward_gradient", "differential_q", "beta_gradient",
            "gpomdp_expectation", "discounted_objective", "discounted_objective_gradient",
-           "optimal_average_reward"]
+           "optimal_average_reward", "stationary_gradient", "cycle_estimator_mean"]
 
 
 def _check(mdp, policy):
@@ -116,6 +124,56 @@ def gpomdp_expectation(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, beta: float
         total = total + weight * np.einsum("sakb,sa->kb", w, mdp.P @ u)
         u = P_pi @ u
     return total
+
+
+def stationary_gradient(mdp: FiniteMDP, policy: SoftmaxPolicy, theta) -> np.ndarray:
+    r"""Exact :math:`\nabla d(s)` of the stationary distribution, shape (S, K, A).
+
+    Differentiating :math:`d^T = d^T P_\pi` with :math:`d^T\mathbf 1 = 1` gives
+    :math:`\nabla d^T (I - P_\pi + \mathbf 1 d^T) = d^T \nabla P_\pi`, with
+    :math:`\nabla P_\pi(i, j) = \sum_a \nabla\pi(i, a) P^a_{ij}`.
+    """
+    _check(mdp, policy)
+    pi = policy.state_matrix(theta)
+    P_pi = mdp.transition_matrix(pi)
+    d = mdp.stationary_distribution(pi)
+    S = mdp.n_states
+    Z = np.linalg.inv(np.eye(S) - P_pi + np.outer(np.ones(S), d))
+    dP = np.einsum("sakb,sat->stkb", policy.state_grad(theta), mdp.P)       # (S, S, K, A)
+    return np.einsum("s,stkb,tu->ukb", d, dP, Z)
+
+
+def cycle_estimator_mean(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, reset_state: int, baseline=None) -> np.ndarray:
+    r"""Exact mean of one regenerative cycle's term, shape (K, A): :math:`E[T]\nabla\eta + (\eta - b)\nabla E[T]`.
+
+    A cycle runs from a visit to ``reset_state`` :math:`i^*` to the next.  Both
+    REINFORCE's episodic term :math:`(R - bT)\sum_{t<T} e_t` and Marbach's cycle sum of the
+    bracket of (3.12) with :math:`\tilde\lambda = b` have the mean
+    :math:`\nabla(E[R] - b\,E[T])` (likelihood ratio at fixed :math:`b`).  With
+    :math:`E[R] = \eta E[T]` and :math:`E[T] = 1/d(i^*)` (renewal theory) this is the formula
+    above, with :math:`\nabla E[T] = -\nabla d(i^*)/d(i^*)^2` from :func:`stationary_gradient`.
+
+    Parameters
+    ----------
+    reset_state : int
+        The recurrent state :math:`i^*`.
+    baseline : float, optional
+        :math:`b` (REINFORCE's baseline, Marbach's :math:`\tilde\lambda`); default the exact
+        :math:`\eta`, at which the mean is :math:`E[T]\nabla\eta = \nabla\eta / d(i^*)`.
+    """
+    _check(mdp, policy)
+    if isinstance(reset_state, bool) or not isinstance(reset_state, numbers.Integral) \
+            or not 0 <= reset_state < mdp.n_states:
+        raise ValueError(f"reset_state must be a state index in [0, {mdp.n_states}); got {reset_state!r}")
+    q, eta, d = differential_q(mdp, policy, theta)
+    if baseline is None:
+        baseline = eta
+    elif isinstance(baseline, bool) or not isinstance(baseline, numbers.Real) or not np.isfinite(baseline):
+        raise ValueError(f"baseline must be a finite real number; got {baseline!r}")
+    grad_eta = np.einsum("s,sakb,sa->kb", d, policy.state_grad(theta), q)
+    d_star = d[reset_state]
+    grad_T = -stationary_gradient(mdp, policy, theta)[reset_state] / d_star ** 2
+    return grad_eta / d_star + (eta - float(baseline)) * grad_T
 
 
 def discounted_objective(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, mu0) -> float:

@@ -19,16 +19,30 @@ __all__ = ["chain_mdp", "corridor_mdp", "lab_problems", "ADVANCE", "REST"]
 ADVANCE, REST = 0, 1
 
 
-def chain_mdp(n: int = 4, *, p: float = 0.9, big: float = 2.0, small: float = 0.1, gamma: float = 0.9) -> FiniteMDP:
-    """The delayed-reward chain (see the module docstring); ``R`` is the expected reward (S, A)."""
+def chain_mdp(n: int = 4, *, p: float = 0.9, big: float = 2.0, small: float = 0.1, gamma: float = 0.9,
+              rest_reward=None) -> FiniteMDP:
+    """The delayed-reward chain (see the module docstring); ``R`` is the expected reward (S, A).
+
+    Parameters
+    ----------
+    rest_reward : array_like, shape (n,), optional
+        Reward for resting in each state; default ``small`` everywhere.  Chapter 4's
+        aliasing exercise raises it in one state to make resting there optimal.
+    """
     if n < 2:
         raise ValueError(f"n must be >= 2 states; got {n}")
+    if rest_reward is None:
+        rest = np.full(n, float(small))
+    else:
+        rest = np.asarray(rest_reward, dtype=float)
+        if rest.shape != (n,) or not np.all(np.isfinite(rest)):
+            raise ValueError(f"rest_reward must be {n} finite numbers, one per state; got {rest_reward!r}")
     P, R = np.zeros((n, 2, n)), np.zeros((n, 2))
     for s in range(n):
         P[s, ADVANCE, (s + 1) % n] += p
         P[s, ADVANCE, s] += 1 - p
         P[s, REST, 0] += 1.0
-        R[s, REST] = small
+        R[s, REST] = rest[s]
     R[n - 1, ADVANCE] = big * p
     return FiniteMDP(P, R, gamma, state_names=[f"s{s}" for s in range(n)], action_names=["advance", "rest"])
 
