@@ -71,6 +71,33 @@ def test_tabular_subpolicies_solve_their_own_data():
         np.testing.assert_array_equal(rollout(ENV, hid.policy, s[exact], g[exact], 10), k)
 
 
+def _answers_on_earlier_pairs(model):
+    """After each k, the fraction of distinct pairs accepted at smaller k whose action changed."""
+    states, actions = random_walks(ENV, 400, 30, rng=20261216)
+    _, acc = train_pchid(ENV, states, actions, 5, model=model)
+    seen, before, changed = [], {}, {}
+
+    def callback(k, hid):
+        if k > 1:
+            changed[k] = np.mean(hid.policy(before["s"], before["g"]) != before["a"])
+        seen.append(acc[k][0] * ENV.n_cells + acc[k][1])
+        pair = np.unique(np.concatenate(seen))
+        before.update(s=pair // ENV.n_cells, g=pair % ENV.n_cells)
+        before["a"] = hid.policy(before["s"], before["g"])
+    train_pchid(ENV, states, actions, 5, model=model, callback=callback)
+    return changed
+
+
+def test_tabular_pchid_is_a_policy_continuation():
+    # Definition 1: extending to k-step pairs leaves the answer on every earlier pair unchanged
+    assert all(c == 0.0 for c in _answers_on_earlier_pairs("tabular").values())
+
+
+def test_displacement_pchid_is_not_a_continuation_by_construction():
+    # refitting on all pairs pooled can change the answer on pairs learnt at smaller k (chapter 10)
+    assert max(_answers_on_earlier_pairs("displacement").values()) > 0.0
+
+
 def test_displacement_model_extrapolates_in_the_open():
     open_env = GridWorld("#######\n#.....#\n#.....#\n#.....#\n#######", goal_conditioned=True, goal_anywhere=True)
     states, actions = random_walks(open_env, 100, 20, rng=2)
