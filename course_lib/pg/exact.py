@@ -132,6 +132,11 @@ def stationary_gradient(mdp: FiniteMDP, policy: SoftmaxPolicy, theta) -> np.ndar
     Differentiating :math:`d^T = d^T P_\pi` with :math:`d^T\mathbf 1 = 1` gives
     :math:`\nabla d^T (I - P_\pi + \mathbf 1 d^T) = d^T \nabla P_\pi`, with
     :math:`\nabla P_\pi(i, j) = \sum_a \nabla\pi(i, a) P^a_{ij}`.
+
+    Returns
+    -------
+    ndarray, shape (S, K, A)
+        Entry ``[s]`` is :math:`\nabla_\theta d(s)`; the entries sum to zero over ``s``.
     """
     _check(mdp, policy)
     pi = policy.state_matrix(theta)
@@ -160,6 +165,16 @@ def cycle_estimator_mean(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, reset_sta
     baseline : float, optional
         :math:`b` (REINFORCE's baseline, Marbach's :math:`\tilde\lambda`); default the exact
         :math:`\eta`, at which the mean is :math:`E[T]\nabla\eta = \nabla\eta / d(i^*)`.
+
+    Returns
+    -------
+    ndarray, shape (K, A)
+        The exact mean of one cycle's term (chapter 4, eq. ch04-lambda-bias-eq).
+
+    Raises
+    ------
+    ValueError
+        If ``reset_state`` is not a state index or ``baseline`` is not a finite number.
     """
     _check(mdp, policy)
     if isinstance(reset_state, bool) or not isinstance(reset_state, numbers.Integral) \
