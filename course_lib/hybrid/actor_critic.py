@@ -130,8 +130,9 @@ def konda_actor_critic(mdp, policy, *, critic_rate: float, actor_rate: float, n_
         r = sim.step(a)                                                    # reward of (X_k, U_k); X_{k+1}
         obs_next, a_next = sim.act(theta)                                  # U_{k+1} ~ pi_{theta_k}
         # every feature of step k is taken at theta_k, and both updates use w_k = r_k
-        phi = policy.grad_log_prob(theta, obs, a).reshape(n_runs, M)                 # phi_{theta_k}(X_k, U_k)
-        phi_next = policy.grad_log_prob(theta, obs_next, a_next).reshape(n_runs, M)  # phi_{theta_k}(X_{k+1}, U_{k+1})
+        both = policy.grad_log_prob(np.concatenate([theta, theta]), np.concatenate([obs, obs_next]),
+                                    np.concatenate([a, a_next])).reshape(2, n_runs, M)
+        phi, phi_next = both[0], both[1]                  # phi_{theta_k}(X_k, U_k), phi_{theta_k}(X_{k+1}, U_{k+1})
         q_hat = (w * phi_next).sum(1)                                      # r_k' phi_{theta_k}(X_{k+1}, U_{k+1})
         d = r - eta_hat + q_hat - (w * phi).sum(1)                                   # (3.33)
         gain = np.minimum(1.0, C / np.maximum(np.linalg.norm(w, axis=1), 1e-300))    # Gamma(r_k)

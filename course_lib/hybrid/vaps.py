@@ -129,11 +129,12 @@ def vaps(mdp: FiniteMDP, mu0, *, alpha: float, beta: float, tau: float = 1.0, ba
         if ended.any():
             returns.append(ret[ended].copy())
             ret[ended] = 0.0
-        s = np.where(ended, start(n_runs), s2)
+        s = np.where(ended, start(n_runs), s2) if ended.any() else s2
         k = np.where(ended, 0, k + 1)
         E[ended] = 0.0
-        a = _inverse_cdf(np.cumsum(boltzmann(Q[runs, s], tau), 1), g.random(n_runs))
-        E[runs, s] += _score(boltzmann(Q[runs, s], tau), a, tau)                 # (3.18)-(3.19)
+        pi_s = boltzmann(Q[runs, s], tau)
+        a = _inverse_cdf(np.cumsum(pi_s, 1), g.random(n_runs))
+        E[runs, s] += _score(pi_s, a, tau)                                      # (3.18)-(3.19)
     return Q, returns
 
 
