@@ -44,8 +44,8 @@ ROWS = {
         "Biased est.": _ok("No", "ch04-unbiased"),
         "Use of a model": _ok("Model-free", "ch03-reinforce"),
         "Hybrid or pure": _ok("Pure", "ch03-reinforce"),
-        "On-line": Cell("Yes", "Per episode: it updates at each return to i*, not at every step",
-                        "disputed", "ch04-learning")}),
+        "On-line": Cell("Yes", "Unbiased per episode (at each return to i*); the per-step form (3.5) "
+                               "follows ∇₀η, wrong-signed on the chain", "disputed", "ch04-beta-limit")}),
     "Kimura's": ("course_lib.pg.kimura", {
         "Performance analysis": _ok("∇_β η(θ) + baseline", "ch04-kimura"),
         "Biased est.": _ok("Yes", "ch04-kimura"),
