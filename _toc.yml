@@ -24,6 +24,7 @@ parts:
       - file: book/12_social_influences
   - caption: "Reference"
     chapters:
+      - file: book/reproduction
       - file: book/notation
       - file: book/glossary
       - file: book/bibliography

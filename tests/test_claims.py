@@ -11,7 +11,9 @@ math (``$...$``, ``$$...$$``), code (fences and inline), MyST roles (``{glue:tex
   cell prints ``159.8``); and
 * it does not appear as a literal in the notebook's code cells (a setting typed in the prose,
   ``alpha = 3e-4`` or ``400 episodes``, is an input, not a result); and
-* the 40 characters before it do not mark it as the source's or as a reference
+* it is not an equation, table, figure or section reference (``(3.23)``, ``eq. 5.7``,
+  ``Table 3.1``, ``thesis 6.2``), and the 40 characters before it do not mark it as the
+  source's or as a reference
   (``thesis``, ``talk``, ``source``, ``seed``, ``published``, ``report``, ``Table``, ``Figure``,
   ``Fig.``, ``§``, ``Section``, ``eq``, ``Algorithm``, ``Chapter``, case-insensitive).
 
@@ -116,7 +118,7 @@ def typed_numbers(source_nb: dict, executed_nb: dict) -> list[tuple[int, str, st
     for i, cell in enumerate(source_nb["cells"]):
         if cell["cell_type"] != "markdown":
             continue
-        text = strip_markup("".join(cell["source"]))
+        text = EQ_REF.sub(" ", strip_markup("".join(cell["source"])))
         for m in NUMBER.finditer(text):
             typed = _digits(m.group(1))
             before = text[max(0, m.start() - 40):m.start()]
@@ -216,6 +218,51 @@ def test_no_typed_result_numbers(path):
     bad = typed_numbers(_read(path), _read(executed))
     assert not bad, f"{path.name}: typed numbers that a cell prints (glue them):\n  " + \
         "\n  ".join(f"cell {i}: {n!r} in ...{ctx}..." for i, n, ctx in bad)
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.name)
+def test_glued_values_are_plain_numbers_or_strings(path):
+    """myst-nb pastes a glued value from its text/plain repr; NumPy 2's scalars print as
+    ``np.float64(0.5)``, which cannot be formatted with ``:.2f`` — glue ``float(x)``."""
+    executed = EXECUTED / path.name
+    if not executed.exists():
+        pytest.skip("needs the executed notebooks of `make book` (`make test` builds them first)")
+    bad = []
+    for cell in _read(executed)["cells"]:
+        for out in cell.get("outputs", []):
+            name = out.get("metadata", {}).get("scrapbook", {}).get("name")
+            text = "".join(out.get("data", {}).get("application/papermill.record/text/plain", ""))
+            if name and re.match(r"np\.|array\(", text):
+                bad.append(f"{name} = {text}")
+    assert not bad, f"{path.name}: glue plain Python values: {bad}"
+
+
+# ----------------------------------------------------------------------------- the reproduction report
+REPORT = ROOT / "book" / "reproduction.md"
+GLUE_REF = re.compile(r"\{glue:text\}`([\w.-]+\.ipynb)::([\w-]+):[^`]*`")
+
+
+def test_reproduction_report_is_pasted_not_typed():
+    """Every row of the report's tables shows the book's value and verdict through glue from a
+    chapter (so the page cannot drift from the chapters), unless the row says the item is not
+    attempted; every pasted key is glued by the notebook it names."""
+    text = REPORT.read_text()
+    rows = [r for r in text.splitlines() if r.startswith("|") and not re.match(r"^\|[\s|:-]+\|$", r)]
+    body = [r for r in rows if not r.startswith("| item")]
+    assert len(body) >= 20, "the report lists every published number and figure of both sources"
+    for row in body:
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        book, verdict = cells[-3], cells[-2]
+        if verdict == "not attempted":
+            assert book, f"a row not attempted says why: {row}"
+            continue
+        assert GLUE_REF.search(book) and GLUE_REF.search(verdict), f"typed value or verdict in: {row}"
+        assert "{ref}" in cells[-1] or "{numref}" in cells[-1], f"no link to the section that shows it: {row}"
+    for notebook, key in GLUE_REF.findall(text):
+        code = "\n".join("".join(c["source"]) for c in _read(ROOT / "book" / notebook)["cells"]
+                         if c["cell_type"] == "code")
+        assert re.search(r"glue\(\s*f?[\"']" + re.escape(key) + r"[\"']", code) or \
+            re.search(r"glue\(\s*f[\"'][^\"']*\{", code), f"{notebook} does not glue {key!r}"
 
 
 if __name__ == "__main__":                                         # python tests/test_claims.py book/NN.ipynb

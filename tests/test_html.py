@@ -34,6 +34,7 @@ PAGES = {  # page -> what must be on it
     "book/11_ou_policy_evolution.html": {"math": True, "widgets": True},
     "book/12_social_influences.html": {"math": True, "widgets": True},
     "book/notation.html": {"math": True, "widgets": False},
+    "book/reproduction.html": {"math": True, "widgets": False},
     "book/glossary.html": {"math": False, "widgets": False},
     "book/bibliography.html": {"math": False, "widgets": False},  # pybtex renders $\lambda$ as λ
 }
@@ -185,3 +186,19 @@ def test_bibliography_lists_every_entry(pages):
     text = pages["book/bibliography.html"]["text"]
     for name in ("Aberdeen", "Witten", "Tedrake", "Hindsight Experience Replay", "Policy Continuation"):
         assert name in text
+
+
+def test_reproduction_report_shows_computed_values(pages):
+    """The report pastes every value from the chapters: no glue role left unresolved, every
+    verdict one of the four words, and each row links to the section that shows it."""
+    f = pages["book/reproduction.html"]
+    assert "{glue" not in f["text"] and "??" not in f["text"]
+    rows = [r for r in f["text"].splitlines() if r.count("\t") >= 3][1:]
+    assert len(rows) >= 20, f"the report has {len(rows)} rows"
+    verdicts = ("reproduced", "not reproduced", "corrected source", "not attempted")
+    for row in rows:
+        cells = [c.strip() for c in row.split("\t")]
+        if cells[0] == "item":
+            continue
+        assert cells[-2] in verdicts, f"verdict {cells[-2]!r} in row {row!r}"
+    assert f["html"].count('href="0') >= 15, "rows link to the chapters' sections"
