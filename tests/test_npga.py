@@ -66,3 +66,20 @@ def test_sampling_frequencies_and_bad_inputs():
     net.params["W2"][0, 0, 0] = np.nan
     with pytest.raises(FloatingPointError, match="runs \\[0\\]"):
         net.check_finite(7)
+
+
+def test_offset_one_makes_no_update_outside_the_target():
+    """With rewards -1 outside the target and offset c = 1, the step alpha (r + c) z is exactly zero:
+    a run that never enters the target keeps its initial weights bit for bit (chapter 8, ch08-ex-offset)."""
+    from course_lib.experiments import uris
+    from course_lib.rng import spawn_seeds
+    seed, R = 123, 6
+    returns, net = uris.npga_uris(R, 3, alpha=1e-3, beta=0.999, offset=1.0, rng=seed)
+    init = SoftmaxNetwork(4, 3, 4, n_runs=R, init_scale=0.1, rng=np.random.default_rng(spawn_seeds(seed, 3)[0])).params
+    never = (returns == -500).all(1)
+    assert never.any()
+    for k in NAMES:
+        assert np.array_equal(net.params[k][never], init[k][never])
+    # without the offset the same runs do move: the identity above is the offset's doing
+    _, net0 = uris.npga_uris(R, 3, alpha=1e-3, beta=0.999, offset=0.0, rng=seed)
+    assert any(not np.array_equal(net0.params[k][never], init[k][never]) for k in NAMES)

@@ -7,8 +7,10 @@ r"""URIS target following (thesis section 6.1): a planar underwater vehicle with
 .. math:: \dot v_\psi = \alpha_\psi v_\psi + \beta_\psi v_\psi|v_\psi| + \gamma_\psi\tau_\psi + \delta_\psi, \qquad (6.4)
 
 and the pose follows :math:`\dot x = v_x\cos\psi`, :math:`\dot y = v_x\sin\psi`, :math:`\dot\psi = v_\psi`
-(no sway: URIS does not control it and the thesis models two DOFs).  Integration: explicit
-Euler with ``substeps`` (10) substeps per 0.1-s sample.
+(no sway: URIS does not control it and the thesis models two DOFs).  Integration:
+semi-implicit (symplectic) Euler with ``substeps`` (10) substeps per 0.1-s sample -- each substep
+steps the velocities by explicit Euler, then moves the pose with the *updated* velocity (and the
+heading of the start of the substep).
 
 **Table 6.1 as printed is not physical.**  Surge has :math:`\alpha_x = -0.3222` (damping) but yaw
 has :math:`\alpha_\psi = +1.2426`: in (6.4) as printed any yaw rate grows like :math:`e^{1.24t}`.
@@ -18,8 +20,10 @@ term is :math:`-\alpha\,u`, for yaw only — so one of the two signs is a typo.
 ``params="as_printed"`` keeps the table, and the chapter shows what it does.
 
 (6.1)-(6.2) have two further slips, neither of which affects this module (it uses (6.3)-(6.4)):
-they call the constant term "gamma" and the thrust term "delta", the reverse of (6.3)-(6.4) and
-of Table 6.1's units (gamma in 1/kg multiplies the thrust, delta in N/kg is the bias); and their
+they call the constant term "gamma" and the thrust term "delta", the reverse of (6.3)-(6.4)
+(Table 6.1's units show the "gamma" label wrong -- gamma in 1/kg can only multiply the thrust; the
+"delta" label is shown wrong by the form of (6.3) and the thesis's text, since tau_p/(m - X_u) has the
+table's delta unit, N/kg); and their
 denominators read :math:`m - X_u` (:math:`m - N_r`) where the added mass :math:`X_{\dot u}` (and, for
 yaw, :math:`I_z - N_{\dot r}`) is meant -- with m = 30 kg (section 6.1.2) the one-symbol reading
 contradicts the table (chapter 8 shows the check).
