@@ -70,17 +70,32 @@ def test_reinforce_learner_with_its_adaptive_baseline_follows_grad_eta():
     drift = (res.theta - THETA).reshape(n_runs, -1) / (alpha * n_steps)
     mean, se = drift.mean(axis=0), drift.std(axis=0, ddof=1) / np.sqrt(n_runs)
     grad = exact.average_reward_gradient(MDP, FULL, THETA).ravel()
-    # the adaptive r_bar (3.4) starts at 0 and moves with the episode's own rewards: a bias of
-    # order kappa, measured at about 1% of |grad eta| here; allow 2%
-    assert np.all(np.abs(mean - grad) <= 4 * se + 0.02 * np.linalg.norm(grad)), (mean - grad) / se
+    # the adaptive r_bar (3.4) starts at 0 and moves with the episode's own rewards, a bias; the
+    # same learner with r_bar held at eta (same alpha, n, runs, random numbers) follows grad eta
+    # within its standard error, and the paired difference isolates the adaptive baseline's bias
+    eta = exact.average_reward(MDP, FULL, THETA)
+    fixed = reinforce(MDP, FULL, alpha=alpha, reset_state=0, n_steps=n_steps, n_runs=n_runs, theta0=THETA,
+                      fixed_baseline=eta, n_evals=2, rng=5)
+    assert np.allclose(fixed.extra["r_bar"], eta)
+    drift_fixed = (fixed.theta - THETA).reshape(n_runs, -1) / (alpha * n_steps)
+    f_mean, f_se = drift_fixed.mean(axis=0), drift_fixed.std(axis=0, ddof=1) / np.sqrt(n_runs)
+    assert np.all(np.abs(f_mean - grad) < 4 * f_se), (f_mean - grad) / f_se
+    diff = drift - drift_fixed
+    bias, bias_se = diff.mean(axis=0), diff.std(axis=0, ddof=1) / np.sqrt(n_runs)
     # ... far from what the one-baseline-per-episode form would follow, grad E[R] / E[T]
     d0 = lambda th: MDP.stationary_distribution(FULL.state_matrix(th))[0]  # noqa: E731
     williams = fd_grad(lambda th: exact.average_reward(MDP, FULL, th) / d0(th), THETA).ravel() * d0(THETA)
     assert np.max(np.abs(mean - williams) - 4 * se) > 0.2 * np.linalg.norm(grad)
+    # the adaptive baseline's bias is small against that gap
+    assert np.abs(bias).max() + 4 * bias_se.max() < np.abs(williams - grad).max()
     # and the baseline itself settles at the average reward
     r_bar = res.extra["r_bar"]
-    eta = exact.average_reward(MDP, FULL, THETA)
     assert abs(r_bar.mean() - eta) < 4 * r_bar.std(ddof=1) / np.sqrt(n_runs)
+
+
+def test_reinforce_fixed_baseline_is_validated():
+    with pytest.raises(ValueError, match="fixed_baseline"):
+        reinforce(MDP, FULL, alpha=0.1, reset_state=0, n_steps=10, fixed_baseline=float("nan"))
 
 
 def test_marbach_cycles_are_unbiased():

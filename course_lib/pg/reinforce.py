@@ -109,7 +109,8 @@ def reinforce_estimate(mdp, policy, theta, *, reset_state: int, baseline: float,
 
 
 def reinforce(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_runs: int = 1,
-              baseline_rate: float = 0.01, theta0=None, n_evals: int = 50, rng=None) -> LearningResult:
+              baseline_rate: float = 0.01, fixed_baseline=None, theta0=None, n_evals: int = 50,
+              rng=None) -> LearningResult:
     """REINFORCE over renewal cycles with the per-step adaptive baseline (3.4), updating at each cycle's end.
 
     The renewal form of the module docstring (not Williams' one-baseline-per-episode form):
@@ -122,15 +123,23 @@ def reinforce(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_ru
         Recurrent state :math:`i^*` whose visits end episodes; runs start there.
     baseline_rate : float in (0, 1)
         :math:`\\kappa` of eq. (3.4); :math:`\\bar r` starts at 0.
+    fixed_baseline : float, optional
+        If given, :math:`\\bar r` is held at this value instead of following (3.4)
+        (``baseline_rate`` is then unused).  With the value :math:`\\eta` it isolates the
+        bias of the adaptive baseline: the renewal argument makes that learner's expected
+        step exactly :math:`E[T]\\nabla\\eta` per cycle.
     """
     alpha = check_real("alpha", alpha, low=0.0, low_open=True)
     kappa = check_real("baseline_rate", baseline_rate, low=0.0, high=1.0, low_open=True, high_open=True)
     i_star = check_state(mdp, reset_state)
     n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
+    if fixed_baseline is not None:
+        fixed_baseline = check_real("fixed_baseline", fixed_baseline)
     sim = Simulator(mdp, policy, n_runs, rng, np.eye(mdp.n_states)[i_star])
     theta = initial_theta(policy, theta0, n_runs)
     e_sum = np.zeros_like(theta)
-    adv, r_bar = np.zeros(n_runs), np.zeros(n_runs)
+    adv = np.zeros(n_runs)
+    r_bar = np.zeros(n_runs) if fixed_baseline is None else np.full(n_runs, fixed_baseline)
     rec = Recorder(mdp, policy, n_steps, n_evals, "REINFORCE")
     for t in range(n_steps):
         rec.record(t, theta)
@@ -138,7 +147,8 @@ def reinforce(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_ru
         e_sum += policy.grad_log_prob(theta, obs, a)             # e(t), summed over the episode
         r = sim.step(a)
         adv += r - r_bar                                          # r(t) - r_bar(t), summed: per-step baseline
-        r_bar = kappa * r + (1 - kappa) * r_bar                   # (3.4)
+        if fixed_baseline is None:
+            r_bar = kappa * r + (1 - kappa) * r_bar               # (3.4)
         done = sim.s == i_star
         if done.any():
             theta[done] += alpha * adv[done, None, None] * e_sum[done]   # (3.5), summed over a renewal cycle
