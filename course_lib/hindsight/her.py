@@ -1,6 +1,7 @@
 r"""Goal-conditioned tabular Q-learning, with and without hindsight relabelling (HER).
 
-The baseline the talk compares PCHID with on GridWorld.  Tasks are pairs
+A baseline for PCHID on GridWorld, chosen by the book (the talk's text does not state its
+GridWorld baselines).  Tasks are pairs
 :math:`(s_0, g)`; the reward is -1 per step and the episode ends on reaching :math:`g`.
 Q-learning updates :math:`Q(s, g, a) \leftarrow Q + \alpha(r + \gamma\max_{a'}Q(s', g, a') - Q)`
 on the episode's transitions with its own goal; HER {cite}`andrychowicz2017` (the
