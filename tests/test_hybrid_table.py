@@ -31,3 +31,24 @@ def test_bad_status_is_rejected():
     bad = table.Cell("Yes", "Yes", "probably", None)
     with pytest.raises(ValueError, match="status"):
         table._render(bad, True)
+
+
+def test_every_implementation_exists_and_every_linked_section_is_a_book_label():
+    import importlib
+    import json
+    import pathlib
+    import re
+
+    book = pathlib.Path(__file__).resolve().parents[1] / "book"
+    labels = set()
+    for nb in book.glob("*.ipynb"):
+        for cell in json.loads(nb.read_text())["cells"]:
+            if cell["cell_type"] == "markdown":
+                labels |= set(re.findall(r"^\((ch\d\d-[\w-]+)\)=", "".join(cell["source"]), flags=re.M))
+    assert labels
+    for method, (impl, cells) in table.ROWS.items():
+        module, _, name = impl.rpartition(".") if impl.count(".") > 2 else (impl, "", "")
+        obj = importlib.import_module(module)
+        assert not name or hasattr(obj, name), impl
+        for column, cell in cells.items():
+            assert cell.label is None or cell.label in labels, f"{method} / {column}: no section {cell.label}"

@@ -44,8 +44,9 @@ ROWS = {
         "Biased est.": _ok("No", "ch04-unbiased"),
         "Use of a model": _ok("Model-free", "ch03-reinforce"),
         "Hybrid or pure": _ok("Pure", "ch03-reinforce"),
-        "On-line": Cell("Yes", "Unbiased per episode (at each return to i*); the per-step form (3.5) "
-                               "follows ∇₀η, wrong-signed on the chain", "disputed", "ch04-beta-limit")}),
+        "On-line": Cell("Yes", "Per episode only: updated on-line at each return to i* it is unbiased; "
+                               "updated at every step by (3.5) it follows ∇₀η, wrong-signed on the chain",
+                        "disputed", "ch04-beta-limit")}),
     "Kimura's": ("course_lib.pg.kimura", {
         "Performance analysis": _ok("∇_β η(θ) + baseline", "ch04-kimura"),
         "Biased est.": _ok("Yes", "ch04-kimura"),
@@ -103,8 +104,8 @@ ROWS = {
         "Performance analysis": _ok("V^π(s)", "ch06-pegasus"),
         "Biased est.": _ok("Yes", "ch06-overfit"),
         "Use of a model": _ok("Model-based", "ch06-pegasus"),
-        "Hybrid or pure": Cell("Hybrid", "Neither: no value function is learnt; V̂ is evaluated", "disputed",
-                               "ch06-pegasus"),
+        "Hybrid or pure": _claim("Hybrid", "the book's remark: no value function is learnt, V̂ is evaluated "
+                                           "by simulation, so 'hybrid' fits loosely"),
         "On-line": _claim("No", "the book runs it off-line; that it cannot run on-line is not tested")}),
 }
 
