@@ -56,6 +56,8 @@ def test_bad_inputs():
         jk.observation_q(MDP, ALIASED.obs_of, np.full((3, 2), 0.7))
     with pytest.raises(ValueError, match="exceed horizon"):
         jk.mc_observation_q(MDP, ALIASED.obs_of, np.full((3, 2), 0.5), n_steps=10, horizon=20)
+    with pytest.raises(ValueError, match="eta"):
+        jk.mc_observation_q(MDP, ALIASED.obs_of, np.full((3, 2), 0.5), n_steps=100, horizon=20, eta="true")
     with pytest.raises(ValueError, match="epsilon"):
         jk.jaakkola(MDP, ALIASED.obs_of, np.full((3, 2), 0.5), epsilon=0.0, n_iters=1)
 

@@ -20,8 +20,10 @@ the state weighting :math:`d(m)` dropped: for small :math:`\epsilon` it cannot d
 
 :func:`observation_q` computes :math:`Q(m, a)` exactly from the model (the stationary
 :math:`d(s|m)` averages the hidden states sharing an observation); :func:`mc_observation_q`
-estimates it from one long batched simulation, with the average reward replaced by its
-running estimate, as the thesis describes; :func:`jaakkola_online` is the on-line version the
+estimates it from one long batched simulation, with the average reward replaced by an
+estimate from the same path — the path's mean reward over its first ``T = n_steps - horizon``
+steps, one value per path (the thesis says only "an incremental estimation"; this is the
+book's choice) — or by a given ``eta`` (e.g. the true one, as a control); :func:`jaakkola_online` is the on-line version the
 thesis mentions, "where the policy is changed at the same time with the calculation of the
 Q-values".
 """
@@ -100,14 +102,26 @@ def truncated_observation_q(mdp: FiniteMDP, obs_of, pi, horizon: int) -> np.ndar
     return Q / np.maximum(d_obs, 1e-300)[:, None]
 
 
-def mc_observation_q(mdp: FiniteMDP, obs_of, pi, *, n_steps: int, horizon: int, n_runs: int = 32, rng=None):
-    """Monte-Carlo ``(Q, counts, eta_hat)``: truncated differential returns of ``horizon`` steps, ``n_runs`` paths."""
+def mc_observation_q(mdp: FiniteMDP, obs_of, pi, *, n_steps: int, horizon: int, n_runs: int = 32, eta=None,
+                     rng=None):
+    r"""Monte-Carlo ``(Q, counts, eta_hat)``: truncated differential returns of ``horizon`` steps, ``n_runs`` paths.
+
+    Every pair :math:`(m_t, a_t)`, :math:`t < T = ` ``n_steps - horizon``, gets
+    :math:`G_t = \sum_{k<H}(r_{t+k} - \hat\eta)` (the differential return of (3.16)-(3.17),
+    truncated).  With ``eta=None``, :math:`\hat\eta` is the path's mean reward over its first
+    :math:`T` steps — one fixed value per path, subtracted from every pair of that path (not a
+    running estimate); a float ``eta`` is used instead for every path (e.g. the true
+    :math:`\eta`, to separate the bias of :math:`\hat\eta` from that of truncation).  The
+    returned ``eta_hat`` is the mean over paths of their mean reward over all ``n_steps``.
+    """
     obs_of = np.asarray(obs_of)
     n_obs = obs_of.max() + 1
     pi = _check_policy(pi, n_obs, mdp.n_actions)
     n_steps, horizon, n_runs = check_int("n_steps", n_steps), check_int("horizon", horizon), check_int("n_runs", n_runs)
     if n_steps <= horizon:
         raise ValueError(f"n_steps ({n_steps}) must exceed horizon ({horizon})")
+    if eta is not None:
+        eta = check_real("eta", eta)
     g = as_generator(rng)
     cum_P, cum_pi = np.cumsum(mdp.P, axis=2), np.cumsum(pi, axis=1)
     s = g.integers(mdp.n_states, size=n_runs)
@@ -120,10 +134,11 @@ def mc_observation_q(mdp: FiniteMDP, obs_of, pi, *, n_steps: int, horizon: int, 
         rew.append(mdp.R[s, a])
         s = _inverse_cdf(cum_P[s, a], g.random(n_runs))
     obs, acts, rew = np.array(obs), np.array(acts), np.array(rew)              # (T, R)
-    eta_hat = np.cumsum(rew, axis=0) / np.arange(1, n_steps + 1)[:, None]      # running average-reward estimate
+    eta_hat = np.cumsum(rew, axis=0) / np.arange(1, n_steps + 1)[:, None]      # mean reward of the first t+1 steps
     c = np.concatenate([np.zeros((1, n_runs)), np.cumsum(rew, axis=0)])
     T = n_steps - horizon
-    G = c[horizon:horizon + T] - c[:T] - horizon * eta_hat[T - 1]              # sum_{k<H} (r - eta_hat)
+    base = eta_hat[T - 1] if eta is None else eta                              # one value per path (or given)
+    G = c[horizon:horizon + T] - c[:T] - horizon * base                        # sum_{k<H} (r - eta_hat)
     idx = (obs[:T] * mdp.n_actions + acts[:T]).reshape(-1)
     counts = np.bincount(idx, minlength=n_obs * mdp.n_actions).reshape(n_obs, mdp.n_actions)
     sums = np.bincount(idx, weights=G.reshape(-1), minlength=n_obs * mdp.n_actions).reshape(n_obs, mdp.n_actions)
