@@ -37,9 +37,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.special import ndtr
 
-from .diversity import gaussian_tv
-from .envs.point_routes import START, point_routes_step
+from .envs.point_routes import START, _step, geodesic_distance
 from .nn import MLP, Adam
 from .rng import as_generator
 from .social import tnb_direction
@@ -75,9 +75,21 @@ def intrinsic_reward(policy, references, obs, metric_std: float = 0.3):
     means outside the box in the same corner are the same behaviour (without the clip a
     learner earns "uniqueness" by pushing its mean far outside the box).
     """
-    mu = np.clip(policy.mean(obs), -1, 1)
-    std = np.full(mu.shape[-1], metric_std)
-    return np.min([gaussian_tv(mu, np.clip(ref.mean(obs), -1, 1), std) for ref in references], axis=0)
+    return _intrinsic(policy.mean(obs), references, obs, metric_std)
+
+
+def _intrinsic(mu, references, obs, metric_std):
+    """:func:`intrinsic_reward` given the policy's mean actions ``mu`` at ``obs``.
+
+    Evaluates :func:`~course_lib.diversity.gaussian_tv` (eq. ch12-gaussian-tv) inline, without
+    its argument checks, because it runs at every step of every rollout.
+    """
+    mu = np.clip(mu, -1, 1)
+    tv = []
+    for ref in references:
+        delta = np.sqrt((((mu - np.clip(ref.mean(obs), -1, 1)) / metric_std) ** 2).sum(axis=-1))
+        tv.append(2.0 * ndtr(delta / 2.0) - 1.0)
+    return np.min(tv, axis=0)
 
 
 @dataclass
@@ -106,10 +118,13 @@ class PointRoutesBatch:
 
     def reset(self, rng):
         self.x = START + rng.uniform(-0.05, 0.05, (self.n_envs, 2))
+        self._dist = geodesic_distance(self.x, self.env_kw.get("obstacle_radius", 0.5))
         return self.x
 
     def step(self, a):
-        self.x, r, arrived = point_routes_step(self.x, a, **self.env_kw)
+        kw = {"max_speed": 0.15, "obstacle_radius": 0.5, "goal_radius": 0.2, **self.env_kw}
+        self.x, r, arrived, self._dist = _step(self.x, a, self._dist, kw["max_speed"], kw["obstacle_radius"],
+                                               kw["goal_radius"])
         return self.x, r, arrived
 
 
@@ -155,9 +170,11 @@ def collect(policy, batch_env, max_steps: int, rng, *, references=(), r0=None, m
     keys = ("obs", "act", "logp", "reward", "r_int", "alive", "ended")
     out = {k: [] for k in keys}
     for _ in range(max_steps):
-        a = policy.mean(x) if deterministic else policy.sample(x, rng)
-        r_int = intrinsic_reward(policy, references, x, metric_std) if references else np.zeros(n)
-        logp = policy.log_prob(x, a)
+        mu = policy.mean(x)                                 # one forward pass for the action, r_int and log pi
+        a = mu if deterministic else mu + np.exp(policy.log_std) * rng.standard_normal(mu.shape)
+        r_int = _intrinsic(mu, references, x, metric_std) if references else np.zeros(n)
+        z = (a - mu) / np.exp(policy.log_std)
+        logp = (-0.5 * z ** 2 - policy.log_std - 0.5 * np.log(2 * np.pi)).sum(axis=-1)
         nx, r, arrived = batch_env.step(a)
         ended = arrived | (r_int < r0 if r0 is not None else False)
         for k, v in zip(keys, (x, a, logp, r, r_int, alive.copy(), ended & alive)):

@@ -87,8 +87,12 @@ def evaluate(policy, references, batch_env, max_steps: int, rng, metric_std: flo
 
 
 def uniqueness_experiment(*, n_refs: int = 1, n_seeds: int = 4, n_iters: int = 80, methods=DEFAULT_METHODS,
-                          max_steps: int = 30, n_eval: int = 32, make_env=None, rng=None, progress: bool = False):
+                          max_steps: int = 30, n_eval: int = 32, make_env=None, rng=None, progress: bool = False,
+                          n_envs: int = 32, ppo_kw=None):
     """Run the comparison; returns a dict of arrays (methods x seeds) and the policies.
+
+    Each PPO iteration collects ``n_envs`` episodes.  ``ppo_kw`` (a dict, e.g. ``{"epochs": 4, "minibatch": 480}``) is passed to every
+    :func:`~course_lib.ppo.train_ppo` call, references included.
 
     ``make_env(n)`` builds a batched environment of ``n`` copies (default
     :class:`~course_lib.ppo.PointRoutesBatch`).  Seeds: references and every (method, seed)
@@ -96,12 +100,14 @@ def uniqueness_experiment(*, n_refs: int = 1, n_seeds: int = 4, n_iters: int = 8
     the stream of seed ``i`` so that methods are compared on equal footing.
     """
     make_env = make_env or PointRoutesBatch
+    ppo_kw = dict(ppo_kw or {})
     seeds = spawn_seeds(rng, n_refs + n_seeds + 1)
     bar = None
     if progress:
         from tqdm.auto import tqdm
         bar = tqdm(total=(n_refs + n_seeds * len(methods)) * n_iters, desc="PPO iterations")
-    refs = [train_ppo(n_iters, max_steps=max_steps, batch_env=make_env(32), rng=s, progress=bar).policy
+    refs = [train_ppo(n_iters, max_steps=max_steps, batch_env=make_env(n_envs), rng=s, progress=bar,
+                      **ppo_kw).policy
             for s in seeds[:n_refs]]
     eval_rng = np.random.default_rng(seeds[-1])
     perf = np.zeros((len(methods), n_seeds))
@@ -110,7 +116,7 @@ def uniqueness_experiment(*, n_refs: int = 1, n_seeds: int = 4, n_iters: int = 8
     for m, (label, method, kw) in enumerate(methods):
         for i, s in enumerate(seeds[n_refs:n_refs + n_seeds]):
             res = train_ppo(n_iters, method=method, references=refs, max_steps=max_steps,
-                            batch_env=make_env(32), rng=s, progress=bar, **kw)
+                            batch_env=make_env(n_envs), rng=s, progress=bar, **ppo_kw, **kw)
             policies[label, i] = res.policy
             perf[m, i], uniq[m, i] = evaluate(res.policy, refs, make_env(n_eval), max_steps, eval_rng)
     if bar is not None:

@@ -56,14 +56,25 @@ def geodesic_distance(x, radius: float = 0.5) -> np.ndarray:
 
 def point_routes_step(x, u, *, max_speed=0.15, obstacle_radius=0.5, goal_radius=0.2):
     """One step for a batch: positions (N, 2), actions (N, 2) -> next positions, rewards (N,), arrived (N,)."""
+    return _step(x, u, None, max_speed, obstacle_radius, goal_radius)[:3]
+
+
+def _step(x, u, dist_x, max_speed=0.15, obstacle_radius=0.5, goal_radius=0.2):
+    """:func:`point_routes_step` that also returns the geodesic distance of the new positions.
+
+    ``dist_x`` (N,), if not None, is ``geodesic_distance(x)`` already known (from the previous
+    step), which saves one of the two distance evaluations; the result is identical.
+    """
     x, u = np.asarray(x, dtype=float), np.clip(np.asarray(u, dtype=float), -1.0, 1.0)
     nx = np.clip(x + max_speed * u, -BOUND, BOUND)
     r = np.linalg.norm(nx, axis=-1, keepdims=True)
     inside = r < obstacle_radius
     nx = np.where(inside, nx / np.maximum(r, 1e-12) * obstacle_radius, nx)
     arrived = np.linalg.norm(nx - GOAL, axis=-1) <= goal_radius
-    progress = geodesic_distance(x, obstacle_radius) - geodesic_distance(nx, obstacle_radius)
-    return nx, progress + arrived, arrived
+    dist_nx = geodesic_distance(nx, obstacle_radius)
+    if dist_x is None:
+        dist_x = geodesic_distance(x, obstacle_radius)
+    return nx, (dist_x - dist_nx) + arrived, arrived, dist_nx
 
 
 class PointRoutes(gym.Env):
