@@ -163,6 +163,17 @@ class BanditToy:
     def grad_g(self, theta) -> np.ndarray:
         return 0.5 * self._jacobian(theta).T @ np.sign(self.policy(theta) - self.reference)
 
+    def _state(self, theta):
+        """(grad_f, grad_g, g) at one point ``theta`` (2,) from a single softmax, without argument checks.
+
+        The same expressions as :meth:`grad_f`, :meth:`grad_g` and :meth:`g` (so the same floats);
+        :func:`ascend` calls it at every step.
+        """
+        p = self._softmax(np.concatenate([theta, [0.0]]))
+        jac = (np.diag(p) - np.outer(p, p))[:, :2]
+        return (jac.T @ self.rewards - self.weight_decay * theta, 0.5 * jac.T @ np.sign(p - self.reference),
+                0.5 * np.abs(p - self.reference).sum(axis=-1) - self.r0)
+
 
 def interior_step(problem: BanditToy, theta, lr: float, alpha: float, max_halvings: int = 40) -> np.ndarray:
     r"""One interior-point step on the toy: the barrier gradient (24), halved until the new point is strictly feasible.
@@ -204,7 +215,8 @@ def ascend(problem: BanditToy, method: str, theta0, n_steps: int = 400, lr: floa
     theta = np.array(theta0, dtype=float)
     path = [theta.copy()]
     for k in range(n_steps):
-        u, v, gv = problem.grad_f(theta), problem.grad_g(theta), float(problem.g(theta))
+        u, v, gv = problem._state(theta)
+        gv = float(gv)
         if method == "ipd":
             theta = interior_step(problem, theta, lr, alpha=alpha * decay ** k)
         else:
