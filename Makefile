@@ -19,7 +19,7 @@ $(STAMP): requirements.txt pyproject.toml
 	$(BIN)/python -m pip install -q --disable-pip-version-check --upgrade pip 2>&1 | grep -v "^WARNING: Location" || true
 	$(BIN)/python -m pip install -q --disable-pip-version-check -r requirements.txt 2>&1 | grep -v "^WARNING: Location" || true
 	$(BIN)/python -m pip install -q --disable-pip-version-check -e . 2>&1 | grep -v "^WARNING: Location" || true
-	$(BIN)/python -c "import course_lib, jupyter_book, nbval, selenium, gymnasium"  # fail loudly if an install failed
+	$(BIN)/python -c "import course_lib, jupyter_book, nbval, selenium, gymnasium, xdist"  # fail loudly if an install failed
 	@touch $@
 
 $(ASSETS):
@@ -37,11 +37,12 @@ book: $(STAMP) $(ASSETS)
 	$(BIN)/jupyter-book build . -W --keep-going
 	@echo "The book is at _build/html/index.html (open it in a browser; it needs no network)."
 
+# Two workers (this machine has two cores); --dist loadfile keeps a notebook's cells on one kernel.
 test: book deps-browser
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n 2 --dist loadfile
 
 unit: $(STAMP)
-	$(BIN)/python -m pytest tests course_lib --ignore=tests/test_html.py
+	$(BIN)/python -m pytest -n 2 --dist loadfile tests course_lib --ignore=tests/test_html.py
 
 lab: $(STAMP)
 	$(BIN)/jupyter lab $(ROOT_FLAG) book/01_rl_problem.ipynb
