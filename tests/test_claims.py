@@ -223,7 +223,8 @@ def test_no_typed_result_numbers(path):
 @pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.name)
 def test_glued_values_are_plain_numbers_or_strings(path):
     """myst-nb pastes a glued value from its text/plain repr; NumPy 2's scalars print as
-    ``np.float64(0.5)``, which cannot be formatted with ``:.2f`` — glue ``float(x)``."""
+    ``np.float64(0.5)``, which cannot be formatted with ``:.2f`` — each chapter sets
+    ``np.set_printoptions(legacy="1.25")`` in its import cell (or glue ``float(x)``)."""
     executed = EXECUTED / path.name
     if not executed.exists():
         pytest.skip("needs the executed notebooks of `make book` (`make test` builds them first)")
