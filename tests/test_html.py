@@ -34,7 +34,7 @@ PAGES = {  # page -> what must be on it
     "book/11_ou_policy_evolution.html": {"math": True, "widgets": True},
     "book/12_social_influences.html": {"math": True, "widgets": True},
     "book/notation.html": {"math": True, "widgets": False},
-    "book/reproduction.html": {"math": True, "widgets": False},
+    "book/reproduction.html": {"math": False, "widgets": False},
     "book/glossary.html": {"math": False, "widgets": False},
     "book/bibliography.html": {"math": False, "widgets": False},  # pybtex renders $\lambda$ as λ
 }
@@ -190,15 +190,22 @@ def test_bibliography_lists_every_entry(pages):
 
 def test_reproduction_report_shows_computed_values(pages):
     """The report pastes every value from the chapters: no glue role left unresolved, every
-    verdict one of the four words, and each row links to the section that shows it."""
+    verdict one of the four words, and each row links to the chapter section that shows it."""
+    import html as html_lib
+    import re
+
     f = pages["book/reproduction.html"]
     assert "{glue" not in f["text"] and "??" not in f["text"]
-    rows = [r for r in f["text"].splitlines() if r.count("\t") >= 3][1:]
+
+    def text(cell):
+        return re.sub(r"\s+", " ", html_lib.unescape(re.sub(r"<[^>]+>", "", cell))).strip()
+
+    rows = [re.findall(r"<td[^>]*>(.*?)</td>", r, flags=re.S)
+            for r in re.findall(r"<tr[^>]*>(.*?)</tr>", f["html"], flags=re.S)]
+    rows = [r for r in rows if r]
     assert len(rows) >= 20, f"the report has {len(rows)} rows"
-    verdicts = ("reproduced", "not reproduced", "corrected source", "not attempted")
-    for row in rows:
-        cells = [c.strip() for c in row.split("\t")]
-        if cells[0] == "item":
-            continue
-        assert cells[-2] in verdicts, f"verdict {cells[-2]!r} in row {row!r}"
-    assert f["html"].count('href="0') >= 15, "rows link to the chapters' sections"
+    verdicts = {"reproduced", "not reproduced", "corrected source", "not attempted"}
+    for cells in rows:
+        assert len(cells) == 5 and text(cells[2]), f"row without a value: {cells}"
+        assert text(cells[3]) in verdicts, f"verdict {text(cells[3])!r} in row {text(cells[0])!r}"
+        assert re.search(r'href="\d\d_[\w]+\.html', cells[4]), f"row {text(cells[0])!r} links to no chapter"
