@@ -6,8 +6,31 @@ import numpy as np
 from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
 
 from .envs.gridworld import MOVES
+from .stats import ci95
 
-__all__ = ["plot_grid_values", "draw_loop_diagram", "draw_method_diagram"]
+__all__ = ["band", "plot_grid_values", "draw_loop_diagram", "draw_method_diagram"]
+
+
+def band(ax, x, runs, *, label=None, color=None, alpha: float = 0.25, axis: int = 0, **line_kw):
+    """Draw the mean over runs and its 95 % band (:func:`course_lib.stats.ci95`) on ``ax``.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    x : array_like, shape (T,)
+    runs : array_like, shape (n_runs, T) (runs along ``axis``)
+    label, color : passed to the mean's line; the band takes the line's colour.
+    alpha : float
+        Opacity of the band.
+
+    Returns
+    -------
+    line : the mean's ``Line2D``
+    """
+    m, lo, hi = ci95(runs, axis=axis)
+    (line,) = ax.plot(x, m, label=label, color=color, **line_kw)
+    ax.fill_between(x, lo, hi, color=line.get_color(), alpha=alpha, linewidth=0)
+    return line
 
 
 def plot_grid_values(env, v, policy=None, *, ax=None, title=None, cmap="viridis", vmin=None, vmax=None,
