@@ -3,7 +3,7 @@ import pytest
 from scipy import integrate, stats
 
 from course_lib import diversity as dv
-from course_lib.pg.lab import chain_mdp
+from course_lib.testbeds import chain_mdp
 
 
 def random_policies(rng, n, S=6, A=4):

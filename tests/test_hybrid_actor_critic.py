@@ -4,7 +4,7 @@ import pytest
 from course_lib.hybrid import actor_critic as ac
 from course_lib.pg import exact
 from course_lib.pg.kimura import kimura
-from course_lib.pg.lab import lab_problems
+from course_lib.testbeds import lab_problems
 
 MDP, FULL, ALIASED = lab_problems()
 
@@ -146,7 +146,7 @@ def test_expected_step_bad_inputs():
 def test_konda_direction_is_the_mean_step_of_any_critic_with_the_same_projection():
     """Chapter 5's lemma ch05-lem-projection: Psi'D q depends on q only through its D-projection on span(psi)."""
     from course_lib.hybrid import compatible as cp
-    from course_lib.pg.lab import lab_problems
+    from course_lib.testbeds import lab_problems
     mdp, full, aliased = lab_problems()
     rng = np.random.default_rng(11)
     for policy in (full, aliased):

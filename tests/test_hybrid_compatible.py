@@ -3,7 +3,7 @@ import pytest
 
 from course_lib.hybrid import compatible as cp
 from course_lib.pg import exact
-from course_lib.pg.lab import lab_problems
+from course_lib.testbeds import lab_problems
 
 MDP, FULL, ALIASED = lab_problems()
 MU0 = np.full(4, 0.25)

@@ -3,7 +3,7 @@ import pytest
 
 from course_lib.hybrid import vaps as vp
 from course_lib.pg import exact
-from course_lib.pg.lab import chain_mdp, corridor_mdp
+from course_lib.testbeds import chain_mdp, corridor_mdp
 from course_lib.policies import SoftmaxPolicy
 
 MDP = corridor_mdp(4, step_cost=0.1)

@@ -4,7 +4,7 @@ import pytest
 
 from course_lib.mdp import FiniteMDP
 from course_lib.pg import exact
-from course_lib.pg.lab import chain_mdp, lab_problems
+from course_lib.testbeds import chain_mdp, lab_problems
 from course_lib.policies import SoftmaxPolicy
 from course_lib.gradcheck import numerical_gradient as fd_grad
 

@@ -5,7 +5,7 @@ import pytest
 from course_lib.pg import exact
 from course_lib.pg.gpomdp import gpomdp_estimate, olpomdp
 from course_lib.pg.kimura import kimura, kimura_estimate
-from course_lib.pg.lab import lab_problems
+from course_lib.testbeds import lab_problems
 from course_lib.pg.marbach import marbach, marbach_estimate, reward_gradient, transition_likelihood_ratio
 from course_lib.pg.reinforce import reinforce, reinforce_estimate
 from course_lib.gradcheck import numerical_gradient as fd_grad

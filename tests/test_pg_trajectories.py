@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from course_lib.pg.lab import corridor_mdp, lab_problems
+from course_lib.testbeds import corridor_mdp, lab_problems
 from course_lib.pg.trajectories import MAX_TRAJECTORIES, enumerate_trajectories
 from course_lib.policies import SoftmaxPolicy
 

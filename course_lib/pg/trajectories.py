@@ -119,7 +119,7 @@ def enumerate_trajectories(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, mu0, ho
 
     Examples
     --------
-    >>> from course_lib.pg.lab import lab_problems
+    >>> from course_lib.testbeds import lab_problems
     >>> mdp, pol, _ = lab_problems()
     >>> tr = enumerate_trajectories(mdp, pol, pol.zeros(), [1, 0, 0, 0], 2)
     >>> len(tr), round(float(tr.prob.sum()), 12)

@@ -1,7 +1,7 @@
 import pytest
 
 from course_lib.pg.marbach import marbach
-from course_lib.source import lines_citing
+from course_lib.listings import lines_citing
 
 
 def test_finds_the_tagged_line_only():

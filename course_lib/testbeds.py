@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..mdp import FiniteMDP
-from ..policies import SoftmaxPolicy
+from .mdp import FiniteMDP
+from .policies import SoftmaxPolicy
 
 __all__ = ["chain_mdp", "corridor_mdp", "lab_problems", "ADVANCE", "REST"]
 
