@@ -1,26 +1,57 @@
-"""Many independent copies of a finite environment, stepped as one array computation.
+"""Many independent copies of an environment, stepped as one array computation: the one batch interface.
 
 Later chapters run 100 independent learners at once; they step all copies with one
-call whose arrays have a leading ``n_envs`` axis.  :class:`TabularBatchEnv` does this
-for any finite (PO)MDP given by its tables; :class:`~.mountain_car.MountainCarBatch`
-does it for the continuous mountain car.  Both follow the same conventions:
+call whose arrays have a leading ``num_envs`` axis.  Every batch in the library --
+:class:`TabularBatchEnv` (any finite (PO)MDP given by its tables, and
+:meth:`course_lib.mdp.FiniteMDP.simulator`), :class:`~.mountain_car.MountainCarBatch`,
+:class:`~.uris.URISBatch`, :class:`~.point_routes.PointRoutesBatch` and
+:class:`GymVectorBatch` -- is a :class:`BatchEnv`, which follows Gymnasium's vector
+conventions (:class:`gymnasium.vector.VectorEnv`):
 
-* ``reset(seed=None) -> (obs, info)``;
+* ``reset(*, seed=None, options=None) -> (obs, info)``; a ``seed`` (None, int or
+  Generator, see :func:`course_lib.rng.as_generator`) replaces the batch's generator;
 * ``step(actions) -> (obs, reward, terminated, truncated, info)``, each of shape
-  ``(n_envs,)`` (``obs`` may have trailing axes);
-* *same-step* auto-reset: a copy whose episode ended is restarted within the same
-  call, the observation it ended in is ``info["final_obs"]``.
+  ``(num_envs,)`` (``obs`` and ``actions`` may have trailing axes);
+* ``metadata["autoreset_mode"]`` states what happens when a copy's episode ends:
+  ``SAME_STEP`` -- it is restarted within the same call and the observation it ended in
+  is ``info["final_obs"]`` -- or ``DISABLED`` -- it stays ended and stepping it again
+  is an error until ``reset()``;
+* ``step`` before ``reset`` raises ``RuntimeError("call reset() before step()")``,
+  the same error as the single environments.
 """
 from __future__ import annotations
 
 import numbers
 
 import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
 
 from ..mdp import _as_float_array, _check_distribution_rows, _inverse_cdf
 from ..rng import as_generator
+from .episode import NOT_RESET
 
-__all__ = ["TabularBatchEnv", "check_batch_actions"]
+__all__ = ["AutoresetMode", "BatchEnv", "NOT_RESET", "TabularBatchEnv", "check_batch_actions"]
+
+
+
+class BatchEnv(VectorEnv):
+    """Base of every batch: Gymnasium's vector interface with a ``num_envs`` leading axis.
+
+    Subclasses set ``num_envs`` and ``metadata["autoreset_mode"]`` and implement
+    ``reset(*, seed=None, options=None)`` and ``step(actions)``; ``n_envs`` is an alias of
+    ``num_envs``.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP}
+
+    @property
+    def n_envs(self) -> int:
+        return self.num_envs
+
+    @staticmethod
+    def _require_reset(started: bool) -> None:
+        if not started:
+            raise RuntimeError(NOT_RESET)
 
 
 def check_batch_actions(actions, n_envs: int, n_actions: int) -> np.ndarray:

@@ -7,7 +7,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ._common import check_step
+from .episode import check_continuous_action, check_step
 
 __all__ = ["PointReach"]
 
@@ -80,7 +80,8 @@ class PointReach(gym.Env):
         return self._obs(), {"is_success": bool(np.linalg.norm(self._x - self._g) <= self.radius)}
 
     def step(self, action):
-        u = check_step(self, action)
+        check_step(self._x is not None, False)
+        u = check_continuous_action(action)
         self._x = np.clip(self._x + self.max_speed * np.clip(u, -1, 1), -1.0, 1.0)
         self._t += 1
         reward = float(self.compute_reward(self._x, self._g, {}))

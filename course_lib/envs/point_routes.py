@@ -26,7 +26,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ._common import check_step
+from .episode import check_continuous_action, check_step
 
 __all__ = ["PointRoutes", "point_routes_step", "geodesic_distance", "GOAL", "START"]
 
@@ -103,7 +103,8 @@ class PointRoutes(gym.Env):
         return self._x.copy(), {}
 
     def step(self, action):
-        u = check_step(self, action)
+        check_step(self._x is not None, False)
+        u = check_continuous_action(action)
         nx, r, arrived = point_routes_step(self._x[None], u[None], **self.kw)
         self._x, self._t = nx[0], self._t + 1
         terminated = bool(arrived[0])
