@@ -5,6 +5,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from course_lib.envs import PointReach
+from course_lib.envs.episode import ENDED
+from course_lib.envs.point_reach import point_reach_step
 
 
 def test_check_env():
@@ -52,9 +54,12 @@ def test_seeded_determinism():
     np.testing.assert_array_equal(a[0], b[0]) and np.testing.assert_array_equal(a[1], b[1])
 
 
-@pytest.mark.parametrize("kwargs, msg", [({"max_speed": 0}, "max_speed must be a number in"),
-                                         ({"radius": -1}, "radius must be a number in"),
-                                         ({"max_steps": 0}, "max_steps must be a positive integer")])
+@pytest.mark.parametrize("kwargs, msg", [({"max_speed": 0}, r"max_speed must satisfy 0.0 < max_speed < 2.0"),
+                                         ({"radius": -1}, r"radius must satisfy 0.0 < radius < 2.0"),
+                                         ({"max_steps": 0}, "max_steps must be an integer >= 1"),
+                                         ({"max_steps": 2.5}, "max_steps must be an integer"),
+                                         ({"max_speed": float("nan")}, "max_speed must be a finite real"),
+                                         ({"radius": "0.1"}, "radius must be a finite real")])
 def test_bad_construction(kwargs, msg):
     with pytest.raises(ValueError, match=msg):
         PointReach(**kwargs)
@@ -69,3 +74,51 @@ def test_bad_step_and_reset():
     env.reset(seed=0)
     with pytest.raises(ValueError, match=r"action must be a finite array of shape \(2,\)"):
         env.step(np.array([np.nan, 0.0]))
+    with pytest.raises(ValueError, match="options may contain only"):
+        env.reset(options={"start": [0.0, 0.0]})
+    with pytest.raises(TypeError, match="options must be a dict"):
+        env.reset(options=[0.0, 0.0])
+    with pytest.raises(ValueError, match="state must be a finite point"):
+        env.reset(options={"state": [0.0, 0.0, 0.0]})
+
+
+@pytest.mark.parametrize("ending", ["terminated", "truncated"])
+def test_stepping_after_the_end_raises_until_reset(ending):
+    env = PointReach(max_steps=2)
+    goal = [0.1, 0.0] if ending == "terminated" else [0.9, 0.9]
+    env.reset(options={"state": [0.0, 0.0], "goal": goal})
+    out = [env.step(np.array([1.0, 0.0])) for _ in range(1 if ending == "terminated" else 2)]
+    assert out[-1][2 if ending == "terminated" else 3]
+    for _ in range(2):                                    # no goal reward paid again, every time
+        with pytest.raises(RuntimeError, match=ENDED.replace("(", r"\(").replace(")", r"\)")):
+            env.step(np.zeros(2))
+    env.reset(options={"state": [0.0, 0.0], "goal": [0.9, 0.9]})
+    assert env.step(np.zeros(2))[1] == -1.0
+
+
+def test_pure_step_is_the_environment_step_batched():
+    rng = np.random.default_rng(0)
+    x, u = rng.uniform(-1, 1, (4, 3, 2)), rng.uniform(-3, 3, (4, 3, 2))
+    nx = point_reach_step(x, u, 0.1)
+    assert nx.shape == (4, 3, 2)
+    env = PointReach()
+    for i in range(4):
+        env.reset(options={"state": x[i, 0], "goal": [1.0, 1.0] if x[i, 0, 0] < 0.5 else [-1.0, -1.0]})
+        np.testing.assert_array_equal(env.step(u[i, 0])[0]["observation"], nx[i, 0])
+    assert np.all(np.abs(nx - x) <= 0.1 + 1e-12)               # never faster than max_speed per axis
+    np.testing.assert_array_equal(point_reach_step(x, np.array([0.5, -0.5]), 0.1), point_reach_step(
+        x, np.broadcast_to([0.5, -0.5], x.shape), 0.1))        # u broadcasts against x
+
+
+@pytest.mark.parametrize("call, exc, msg", [
+    (lambda: point_reach_step(np.zeros(3), np.zeros(3), 0.1), ValueError, r"x must have shape \(..., 2\)"),
+    (lambda: point_reach_step(np.zeros((2, 2)), np.zeros((3, 2)), 0.1), ValueError, "u must broadcast against x"),
+    (lambda: point_reach_step(np.zeros(2), [np.nan, 0.0], 0.1), ValueError, "u must be finite"),
+    (lambda: point_reach_step(np.zeros(2), np.zeros(2), 0.0), ValueError, "max_speed must satisfy"),
+    (lambda: point_reach_step("x", np.zeros(2), 0.1), TypeError, "x must be a real array"),
+    (lambda: PointReach().compute_reward(np.zeros((3, 2)), np.zeros((2, 2))), ValueError, "desired_goal must broadcast"),
+    (lambda: PointReach().compute_reward(np.zeros(3), np.zeros(3)), ValueError, r"achieved_goal must have shape"),
+])
+def test_bad_pure_step_and_reward(call, exc, msg):
+    with pytest.raises(exc, match=msg):
+        call()
