@@ -42,19 +42,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..mdp import FiniteMDP, _inverse_cdf
+from ..mdp import FiniteMDP
 from .._checks import check_int, check_real
 from ..rng import as_generator
+from ..sampling import categorical_from_uniforms, inverse_cdf, softmax
 
 __all__ = ["boltzmann", "vaps_grad_terms", "vaps", "vaps_episode_updates", "sarsa_bellman_residual", "vaps_objective"]
 
 
 def boltzmann(Q, tau: float) -> np.ndarray:
-    """:math:`\\pi(a|s) \\propto e^{Q(s,a)/\\tau}` over the last axis."""
-    z = np.asarray(Q, dtype=float) / tau
-    z = z - z.max(axis=-1, keepdims=True)
-    e = np.exp(z)
-    return e / e.sum(axis=-1, keepdims=True)
+    """The Boltzmann policy of a Q-table, :math:`\\pi(a|s) \\propto e^{Q(s,a)/\\tau}` over the last axis.
+
+    VAPS's one set of weights is both value function and policy through this map: the
+    soft-max (:func:`course_lib.sampling.softmax`) of :math:`Q/\\tau`, same shape as ``Q``.
+
+    >>> boltzmann(np.array([[0.0, np.log(3.0)]]), 1.0).round(12).tolist()
+    [[0.25, 0.75]]
+    """
+    return softmax(np.asarray(Q, dtype=float) / tau)
 
 
 def _score(pi_s, a, tau):
@@ -88,10 +93,10 @@ def _episodes(mdp, mu0, n_runs, rng):
         raise ValueError("mu0 must be a distribution over the MDP's non-terminal states")
 
     def start(n):
-        return _inverse_cdf(np.repeat(np.cumsum(mu0)[None], n, 0), rng.random(n))
+        return inverse_cdf(np.repeat(np.cumsum(mu0)[None], n, 0), rng.random(n))
 
     def step(s, a):
-        return _inverse_cdf(cum_P[s, a], rng.random(len(s)))
+        return inverse_cdf(cum_P[s, a], rng.random(len(s)))
     return terminal_states, start, step
 
 
@@ -115,7 +120,7 @@ def vaps(mdp: FiniteMDP, mu0, *, alpha: float, beta: float, tau: float = 1.0, ba
     Q = np.zeros((n_runs, mdp.n_states, mdp.n_actions)) if Q0 is None else np.array(Q0, dtype=float)   # step 1
     runs = np.arange(n_runs)
     s = start(n_runs)
-    a = _inverse_cdf(np.cumsum(boltzmann(Q[runs, s], tau), 1), g.random(n_runs))
+    a = categorical_from_uniforms(boltzmann(Q[runs, s], tau), g.random(n_runs))
     E = np.zeros_like(Q)
     E[runs, s] += _score(boltzmann(Q[runs, s], tau), a, tau)
     k, ret = np.zeros(n_runs, dtype=int), np.zeros(n_runs)
@@ -143,7 +148,7 @@ def vaps(mdp: FiniteMDP, mu0, *, alpha: float, beta: float, tau: float = 1.0, ba
         E[ended] = 0.0
         # step 2.5
         pi_s = boltzmann(Q[runs, s], tau)
-        a = _inverse_cdf(np.cumsum(pi_s, 1), g.random(n_runs))
+        a = categorical_from_uniforms(pi_s, g.random(n_runs))
         E[runs, s] += _score(pi_s, a, tau)                                      # (3.18)-(3.19)
     return Q, returns                                                           # step 3
 
@@ -164,7 +169,7 @@ def vaps_episode_updates(mdp: FiniteMDP, mu0, Q, *, beta: float, tau: float = 1.
     cum_pi = np.cumsum(pi, axis=1)
     runs = np.arange(n_episodes)
     s = start(n_episodes)
-    a = _inverse_cdf(cum_pi[s], g.random(n_episodes))
+    a = inverse_cdf(cum_pi[s], g.random(n_episodes))
     E = np.zeros_like(Qb)
     E[runs, s] += _score(pi[s], a, tau)
     alive = np.ones(n_episodes, dtype=bool)
@@ -179,7 +184,7 @@ def vaps_episode_updates(mdp: FiniteMDP, mu0, Q, *, beta: float, tau: float = 1.
         if not alive.any():
             break
         s = s2
-        a = _inverse_cdf(cum_pi[s], g.random(n_episodes))
+        a = inverse_cdf(cum_pi[s], g.random(n_episodes))
         E[runs, s] += _score(pi[s], a, tau) * alive[:, None]
     return total
 
