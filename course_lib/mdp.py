@@ -49,7 +49,9 @@ import numbers
 
 import numpy as np
 
+from ._checks import check_int
 from .rng import as_generator
+from .sampling import categorical_from_uniforms, inverse_cdf
 
 __all__ = ["FiniteMDP", "MDPSolution"]
 
@@ -397,8 +399,62 @@ class FiniteMDP:
         return (1.0 - self.gamma) * d
 
     # ------------------------------------------------------------- simulation
+    def simulator(self, n_envs: int, mu0=None, *, rng=None, max_steps=None, terminal=None):
+        """``n_envs`` independent copies of this MDP as a batch: THE finite-MDP simulator.
+
+        A :class:`~course_lib.envs.batched.TabularBatchEnv` whose reward on ``s --a--> s'``
+        is ``R[s, a]`` (``np.broadcast_to``, so bit-identical to reading ``R[s, a]``).
+
+        Parameters
+        ----------
+        n_envs : int
+            Number of copies (runs).
+        mu0 : array_like, shape (S,), optional
+            Start-state distribution; uniform by default.
+        rng : None, int or numpy.random.Generator
+        max_steps : int, optional
+            Truncate episodes after this many steps (restarting from ``mu0``); ``None``:
+            a continuing task.
+        terminal : array_like of bool, shape (S,), optional
+            Entering one of these states ends the episode (restarting from ``mu0``).
+
+        Returns
+        -------
+        TabularBatchEnv
+
+        Notes
+        -----
+        A learner steps it with a policy that draws from the *same* generator: pass one
+        ``Generator`` ``g`` both here and to the policy's ``sample``.  The random numbers are
+        then drawn in the order start states; then, per step, the action uniforms and the
+        transition uniforms -- the order every learner in :mod:`course_lib.pg` uses::
+
+            g = as_generator(rng)
+            sim = mdp.simulator(n_runs, mu0, rng=g)
+            s, _ = sim.reset()                                  # n_runs uniforms
+            for t in range(n_steps):
+                a = policy.sample(theta, policy.obs_of[s], g)   # n_runs uniforms
+                s, r, *_ = sim.step(a)                          # n_runs uniforms; r = R[s_t, a_t]
+
+        Examples
+        --------
+        >>> mdp = FiniteMDP([[[1, 0], [0, 1]], [[0, 1], [1, 0]]], [[0, 0], [1, 1]], gamma=0.9)
+        >>> sim = mdp.simulator(3, [1.0, 0.0], rng=0)
+        >>> sim.reset()[0].tolist()
+        [0, 0, 0]
+        >>> s, r, terminated, truncated, info = sim.step([1, 1, 0])
+        >>> s.tolist(), r.tolist()
+        ([1, 1, 0], [0.0, 0.0, 0.0])
+        """
+        from .envs.batched import TabularBatchEnv
+
+        S, A = self.n_states, self.n_actions
+        mu0 = np.full(S, 1.0 / S) if mu0 is None else self._check_dist(mu0, "mu0")
+        reward = np.broadcast_to(self.R[:, :, None], (S, A, S))
+        return TabularBatchEnv(self.P, reward, mu0, n_envs, terminal=terminal, max_steps=max_steps, rng=rng)
+
     def sample_trajectories(self, pi, mu0, n_steps: int, *, n_runs: int = 1, rng=None):
-        """Simulate ``n_runs`` independent trajectories of ``n_steps`` steps at once.
+        """Simulate ``n_runs`` independent trajectories of ``n_steps`` steps at once, on :meth:`simulator`.
 
         Parameters
         ----------
@@ -417,24 +473,17 @@ class FiniteMDP:
         """
         pi = self.check_policy(pi)
         mu0 = self._check_dist(mu0, "mu0")
-        for name, n in (("n_steps", n_steps), ("n_runs", n_runs)):
-            if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
-                raise ValueError(f"{name} must be a positive integer; got {n!r}")
+        n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
         g = as_generator(rng)
-        cum_pi, cum_P = np.cumsum(pi, axis=1), np.cumsum(self.P, axis=2)
+        sim = self.simulator(n_runs, mu0, rng=g)
         states = np.empty((n_runs, n_steps + 1), dtype=np.int64)
         actions = np.empty((n_runs, n_steps), dtype=np.int64)
-        states[:, 0] = _inverse_cdf(np.cumsum(mu0)[None, :], g.random(n_runs))
+        rewards = np.empty((n_runs, n_steps))
+        states[:, 0], _ = sim.reset()
         for t in range(n_steps):
-            s = states[:, t]
-            actions[:, t] = _inverse_cdf(cum_pi[s], g.random(n_runs))
-            states[:, t + 1] = _inverse_cdf(cum_P[s, actions[:, t]], g.random(n_runs))
-        rewards = self.R[states[:, :-1], actions]
+            actions[:, t] = categorical_from_uniforms(pi[states[:, t]], g.random(n_runs))
+            states[:, t + 1], rewards[:, t], *_ = sim.step(actions[:, t])
         return states, actions, rewards
 
 
-def _inverse_cdf(cdf: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Row-wise inverse-CDF sampling: index of the first ``cdf[i] > u[i]``; shapes (N, K), (N,) -> (N,)."""
-    cdf = cdf / cdf[:, -1:]  # last entry exactly 1.0, so a zero-probability tail is never drawn
-    idx = (cdf <= u[:, None]).sum(axis=1)
-    return np.minimum(idx, cdf.shape[1] - 1)
+_inverse_cdf = inverse_cdf   # old private name, still imported by course_lib.hybrid; to be removed

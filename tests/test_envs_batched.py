@@ -1,3 +1,5 @@
+import re
+
 import numpy as np
 import pytest
 
@@ -117,10 +119,10 @@ def test_tabular_batch_matches_mdp_value():
 
 
 @pytest.mark.parametrize("kwargs, msg", [
-    ({"n_envs": 0}, "n_envs must be a positive integer"),
+    ({"n_envs": 0}, "n_envs must be an integer >= 1"),
     ({"mu0": np.ones(3)}, r"mu0 must have shape \(S,\)"),
     ({"reward": np.zeros((2, 2))}, r"reward must have shape \(S, A, S\)"),
-    ({"max_steps": 0}, "max_steps must be a positive integer or None"),
+    ({"max_steps": 0}, "max_steps must be an integer >= 1"),
     ({"terminal": [True]}, r"terminal must have shape \(S,\)"),
 ])
 def test_tabular_batch_validation(kwargs, msg):
@@ -151,3 +153,19 @@ def test_batch_step_validation(kernel):
         MountainCarBatch(0)
     with pytest.raises(ValueError, match="kernel must be"):
         MountainCarBatch(2, kernel="fortran")
+
+
+def test_tabular_batch_is_a_batch_env():
+    """TabularBatchEnv follows the one batch interface: num_envs, SAME_STEP, NOT_RESET, reset(options=)."""
+    from course_lib.envs.batched import AutoresetMode, BatchEnv
+    from course_lib.envs.episode import NOT_RESET
+
+    batch = GridWorld(DEFAULT_MAP).batch(3)
+    assert isinstance(batch, BatchEnv) and batch.num_envs == batch.n_envs == 3
+    assert batch.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
+    with pytest.raises(RuntimeError, match=re.escape(NOT_RESET)):
+        batch.step(np.zeros(3, int))
+    obs, info = batch.reset(seed=0, options=None)
+    assert obs.shape == (3,) and info == {}
+    with pytest.raises(ValueError, match="options must be None"):
+        batch.reset(options={"state": 1})

@@ -201,7 +201,7 @@ def test_bad_value_and_distribution_inputs():
         mdp.greedy_policy([1.0, 2.0])
     with pytest.raises(ValueError, match="tol must be a positive number"):
         mdp.value_iteration(tol=0)
-    with pytest.raises(ValueError, match="n_steps must be a positive integer"):
+    with pytest.raises(ValueError, match="n_steps must be an integer >= 1"):
         mdp.sample_trajectories(np.full((2, 2), 0.5), [1, 0], 0)
     with pytest.raises(ValueError, match="need 2 state names and 2 action names"):
         FiniteMDP(GOOD_P, GOOD_R, 0.5, state_names=["a"])
@@ -218,3 +218,33 @@ def test_linear_programming_agrees():
     lp, pi_ = mdp.linear_programming(), mdp.policy_iteration()
     np.testing.assert_allclose(lp.v, pi_.v, atol=1e-8)
     np.testing.assert_allclose(two_state().linear_programming().v, [9, 10], atol=1e-8)
+
+
+def test_simulator_reward_and_draw_order():
+    """mdp.simulator: reward R[s, a] bit for bit, and the draw order starts, then (actions, transitions) per step."""
+    from course_lib.envs.batched import BatchEnv
+    from course_lib.sampling import inverse_cdf
+
+    g0 = np.random.default_rng(5)
+    P, R = g0.dirichlet(np.ones(4), size=(4, 3)), g0.normal(size=(4, 3))
+    mdp, pi = FiniteMDP(P, R, 0.9), g0.dirichlet(np.ones(3), size=4)
+    g = np.random.default_rng(1)
+    sim = mdp.simulator(6, rng=g)
+    assert isinstance(sim, BatchEnv) and np.array_equal(sim.mu0, np.full(4, 0.25))
+    s, _ = sim.reset()
+    ref = np.random.default_rng(1)
+    s_ref = inverse_cdf(np.repeat(np.cumsum(sim.mu0)[None], 6, 0), ref.random(6))
+    for _ in range(30):
+        a = inverse_cdf(np.cumsum(pi[s], axis=1), g.random(6))
+        a_ref = inverse_cdf(np.cumsum(pi[s_ref], axis=1), ref.random(6))
+        s2, r, term, trunc, _ = sim.step(a)
+        assert np.array_equal(r, mdp.R[s, a]) and not term.any() and not trunc.any()
+        s_ref = inverse_cdf(np.cumsum(P, axis=2)[s_ref, a_ref], ref.random(6))
+        assert np.array_equal(s2, s_ref)
+        s = s2
+    with pytest.raises(ValueError, match=r"mu0\b"):
+        mdp.simulator(2, [0.5, 0.5, 0.5, 0.5])
+    with pytest.raises(ValueError, match=r"mu0\b"):
+        mdp.simulator(2, [1.5, -0.5, 0, 0])
+    with pytest.raises(ValueError, match=r"mu0\b"):
+        mdp.simulator(2, [1, 0])

@@ -21,17 +21,16 @@ conventions (:class:`gymnasium.vector.VectorEnv`):
 """
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
+from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 
-from ..mdp import _as_float_array, _check_distribution_rows, _inverse_cdf
+from .._checks import ArgumentTypeError, check_array, check_distribution, check_int
 from ..rng import as_generator
+from ..sampling import inverse_cdf
 from .episode import NOT_RESET
 
 __all__ = ["AutoresetMode", "BatchEnv", "NOT_RESET", "TabularBatchEnv", "check_batch_actions"]
-
 
 
 class BatchEnv(VectorEnv):
@@ -64,8 +63,14 @@ def check_batch_actions(actions, n_envs: int, n_actions: int) -> np.ndarray:
     return a
 
 
-class TabularBatchEnv:
-    """``n_envs`` copies of a finite environment given by its tables.
+class TabularBatchEnv(BatchEnv):
+    """``num_envs`` copies of a finite environment given by its tables: THE finite-MDP simulator.
+
+    Every learner and estimator on a finite (PO)MDP steps one of these, usually built by
+    :meth:`course_lib.mdp.FiniteMDP.simulator`.  A start state is drawn from ``mu0`` and a
+    next state from ``P[s, a]`` by inverting the cumulative sums at one uniform per copy
+    (:func:`course_lib.sampling.inverse_cdf`), in the order: ``reset`` -- the start states;
+    each ``step`` -- the next states, then (only when an episode ended) the restarts.
 
     Parameters
     ----------
@@ -77,71 +82,105 @@ class TabularBatchEnv:
     mu0 : array_like, shape (S,)
         Start-state distribution.
     n_envs : int
+        Number of copies (``num_envs``).
     terminal : array_like of bool, shape (S,), optional
         Entering one of these states ends the episode (``terminated``).
     max_steps : int, optional
         Episodes are ``truncated`` after this many steps; ``None`` for continuing tasks.
     rng : None, int or numpy.random.Generator
+        Converted once by :func:`course_lib.rng.as_generator`; a Generator is used as is
+        (shared with the caller, so a policy drawing from the same Generator interleaves
+        its draws with the simulator's).
+
+    Attributes
+    ----------
+    s : ndarray of int, shape (num_envs,)
+        Current state of each copy (``None`` before ``reset``).
+    t : ndarray of int, shape (num_envs,)
+        Steps taken in the current episode.
 
     ==================  ==============  ========================================
     ``step`` returns    shape           meaning
     ==================  ==============  ========================================
-    ``obs``             (n_envs,)       state index after auto-reset
-    ``reward``          (n_envs,)       ``reward[s, a, s']``
-    ``terminated``      (n_envs,)       entered a terminal state
-    ``truncated``       (n_envs,)       reached ``max_steps``
-    ``info``            dict            ``final_obs`` (n_envs,): state before reset
+    ``obs``             (num_envs,)     state index after auto-reset
+    ``reward``          (num_envs,)     ``reward[s, a, s']``
+    ``terminated``      (num_envs,)     entered a terminal state
+    ``truncated``       (num_envs,)     reached ``max_steps``
+    ``info``            dict            ``final_obs`` (num_envs,): state before reset
     ==================  ==============  ========================================
+
+    Auto-reset is ``SAME_STEP``: a copy whose episode ended is restarted from ``mu0`` in
+    the same call.
     """
 
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP}
+
     def __init__(self, P, reward, mu0, n_envs: int, *, terminal=None, max_steps=None, rng=None):
-        P = _as_float_array(P, "P")
-        if P.ndim != 3 or P.shape[0] != P.shape[2]:
-            raise ValueError(f"P must have shape (S, A, S); got {P.shape}")
-        _check_distribution_rows(P, "P", "a distribution over next states")
+        P = check_array("P", P)
+        if P.ndim != 3 or P.shape[0] != P.shape[2] or 0 in P.shape:
+            raise ValueError(f"P must have shape (S, A, S) with S, A >= 1; got shape {P.shape}")
+        check_distribution("P", P)
         S, A, _ = P.shape
-        reward = _as_float_array(reward, "reward")
+        reward = check_array("reward", reward)
         if reward.shape != (S, A, S):
-            raise ValueError(f"reward must have shape (S, A, S) = {(S, A, S)}; got {reward.shape}")
-        mu0 = _as_float_array(mu0, "mu0")
+            raise ValueError(f"reward must have shape (S, A, S) = {(S, A, S)}; got shape {reward.shape}")
+        mu0 = check_array("mu0", mu0)
         if mu0.shape != (S,):
-            raise ValueError(f"mu0 must have shape (S,) = ({S},); got {mu0.shape}")
-        _check_distribution_rows(mu0[None], "mu0", "a distribution over states")
-        if isinstance(n_envs, bool) or not isinstance(n_envs, numbers.Integral) or n_envs < 1:
-            raise ValueError(f"n_envs must be a positive integer; got {n_envs!r}")
-        if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral)
-                                      or max_steps < 1):
-            raise ValueError(f"max_steps must be a positive integer or None; got {max_steps!r}")
-        self.terminal = np.zeros(S, dtype=bool) if terminal is None else np.asarray(terminal, dtype=bool)
+            raise ValueError(f"mu0 must have shape (S,) = ({S},); got shape {mu0.shape}")
+        check_distribution("mu0", mu0)
+        self.num_envs = check_int("n_envs", n_envs)
+        if max_steps is not None:
+            max_steps = check_int("max_steps", max_steps)
+        self.terminal = np.zeros(S, dtype=bool) if terminal is None else np.asarray(terminal)
+        if self.terminal.dtype != bool:
+            raise ArgumentTypeError(f"terminal must be a boolean array of shape (S,) = ({S},); "
+                                    f"got dtype {self.terminal.dtype}")
         if self.terminal.shape != (S,):
-            raise ValueError(f"terminal must have shape (S,) = ({S},); got {self.terminal.shape}")
+            raise ValueError(f"terminal must have shape (S,) = ({S},); got shape {self.terminal.shape}")
         self.P, self.reward, self.mu0 = P, reward, mu0
         self.cum_P, self.cum_mu0 = np.cumsum(P, axis=2), np.cumsum(mu0)[None, :]
-        self.n_states, self.n_actions, self.n_envs = S, A, int(n_envs)
+        self.n_states, self.n_actions = S, A
         self.max_steps = max_steps
+        self.single_observation_space, self.single_action_space = spaces.Discrete(S), spaces.Discrete(A)
+        self.observation_space = spaces.MultiDiscrete(np.full(self.num_envs, S))
+        self.action_space = spaces.MultiDiscrete(np.full(self.num_envs, A))
         self.rng = as_generator(rng)
         self.s = None
-        self.t = np.zeros(self.n_envs, dtype=np.int64)
+        self.t = np.zeros(self.num_envs, dtype=np.int64)
 
     def _starts(self, n: int) -> np.ndarray:
-        return _inverse_cdf(np.repeat(self.cum_mu0, n, axis=0), self.rng.random(n))
+        return inverse_cdf(np.repeat(self.cum_mu0, n, axis=0), self.rng.random(n))
 
-    def reset(self, *, seed=None):
+    def reset(self, *, seed=None, options=None):
+        """Draw every copy's start state from ``mu0``; returns ``(obs, info)``, ``obs`` (num_envs,).
+
+        Parameters
+        ----------
+        seed : None, int or numpy.random.Generator
+            If given, replaces the batch's generator (:func:`course_lib.rng.as_generator`).
+        options : None
+            No options are supported (Gymnasium's signature); anything else is refused.
+        """
+        if options is not None and options != {}:
+            raise ValueError(f"options must be None (TabularBatchEnv takes no reset options); got {options!r}")
         if seed is not None:
             self.rng = as_generator(seed)
-        self.s = self._starts(self.n_envs)
+        self.s = self._starts(self.num_envs)
         self.t[:] = 0
         return self.s.copy(), {}
 
     def step(self, actions):
-        if self.s is None:
-            raise RuntimeError("call reset() before step()")
-        a = check_batch_actions(actions, self.n_envs, self.n_actions)
-        s_next = _inverse_cdf(self.cum_P[self.s, a], self.rng.random(self.n_envs))
+        """Move every copy by its action (an int array (num_envs,) in ``[0, A)``); see the class table."""
+        self._require_reset(self.s is not None)
+        a = check_batch_actions(actions, self.num_envs, self.n_actions)
+        s_next = inverse_cdf(self.cum_P[self.s, a], self.rng.random(self.num_envs))
         reward = self.reward[self.s, a, s_next]
         self.t += 1
         terminated = self.terminal[s_next]
-        truncated = ~terminated & (self.t >= self.max_steps) if self.max_steps else np.zeros(self.n_envs, bool)
+        if self.max_steps:
+            truncated = ~terminated & (self.t >= self.max_steps)
+        else:
+            truncated = np.zeros(self.num_envs, bool)
         info = {"final_obs": s_next.copy()}
         done = terminated | truncated
         if done.any():
