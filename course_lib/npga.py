@@ -38,76 +38,140 @@ name          shape            meaning
 """
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
+from ._checks import check_array, check_finite_state, check_index, check_int, check_real
 from .rng import as_generator
+from .sampling import categorical_from_uniforms, softmax
 
 __all__ = ["SoftmaxNetwork", "NAMES", "sample_from_uniforms"]
 
 NAMES = ("W1", "b1", "W2", "b2")
 
+#: The old name of :func:`course_lib.sampling.categorical_from_uniforms`, kept while
+#: ``course_lib.experiments.uris`` and chapter 8 still import it from here.
+sample_from_uniforms = categorical_from_uniforms
 
-def sample_from_uniforms(probs, uniforms) -> np.ndarray:
-    """Inverse-CDF draws: action ``a`` of each row of ``probs`` (R, O) for uniforms ``u`` (R,).
 
-    ``a`` is the number of cumulative probabilities ``<= u`` (capped at ``O - 1`` against
-    round-off), so ``P(a) = probs[a]``.
-    """
-    return np.minimum((np.cumsum(probs, axis=1) <= np.asarray(uniforms)[:, None]).sum(axis=1), probs.shape[1] - 1)
+def _array(name: str, x, shape: tuple, *, allow_complex: bool = False, finite: bool = True) -> np.ndarray:
+    """:func:`~course_lib._checks.check_array` with a fast path for an ndarray already right
+    (these methods run once per learning step)."""
+    if (isinstance(x, np.ndarray) and x.shape == shape
+            and (x.dtype == np.float64 or (allow_complex and x.dtype == np.complex128))):
+        if finite and not np.isfinite(x).all():
+            raise ValueError(f"{name} must be finite; got {int((~np.isfinite(x)).sum())} NaN/inf entries")
+        return x
+    return check_array(name, x, shape, allow_complex=allow_complex, finite=finite)
+
+
+def _actions(u, n: int, n_runs: int) -> np.ndarray:
+    """One action index in ``[0, n)`` per run (:func:`~course_lib._checks.check_index`, with a fast path)."""
+    if isinstance(u, np.ndarray) and u.dtype.kind in "iu" and u.shape == (n_runs,) and n_runs:
+        if 0 <= u.min() and u.max() < n:
+            return u
+    return check_index("u", u, n, shape=(n_runs,))
 
 
 class SoftmaxNetwork:
-    """``n_runs`` independent ``n_in``-``n_hidden``-``n_out`` soft-max networks (the thesis's 4-3-4 and 2-10-2)."""
+    """``n_runs`` independent ``n_in``-``n_hidden``-``n_out`` soft-max networks (the thesis's 4-3-4 and 2-10-2).
 
-    def __init__(self, n_in: int, n_hidden: int, n_out: int, *, n_runs: int = 1, init_scale: float = 0.1, rng=None):
-        for name, v in (("n_in", n_in), ("n_hidden", n_hidden), ("n_out", n_out), ("n_runs", n_runs)):
-            if isinstance(v, bool) or not isinstance(v, numbers.Integral) or v < 1:
-                raise ValueError(f"{name} must be a positive integer; got {v!r}")
+    Parameters
+    ----------
+    n_in, n_hidden, n_out : int
+        Layer widths (``n_out >= 2`` actions).
+    n_runs : int
+        Independent networks, the leading axis of every parameter.
+    init_scale : float
+        Standard deviation of the initial weights (biases start at 0); ``>= 0``.
+    rng : None, int or numpy.random.Generator
+    """
+
+    def __init__(self, n_in: int, n_hidden: int, n_out: int, *, n_runs: int = 1, init_scale: float = 0.1,
+                 rng=None):
+        n_in, n_hidden = check_int("n_in", n_in), check_int("n_hidden", n_hidden)
+        n_out, R = check_int("n_out", n_out), check_int("n_runs", n_runs)
         if n_out < 2:
             raise ValueError(f"a soft-max policy needs n_out >= 2 actions; got {n_out}")
+        init_scale = check_real("init_scale", init_scale, low=0)
         g = as_generator(rng)
-        R = n_runs
         self.params = {"W1": init_scale * g.standard_normal((R, n_hidden, n_in)), "b1": np.zeros((R, n_hidden)),
                        "W2": init_scale * g.standard_normal((R, n_out, n_hidden)), "b2": np.zeros((R, n_out))}
         self.n_runs, self.n_in, self.n_hidden, self.n_out = R, n_in, n_hidden, n_out
 
     def zeros_like(self) -> dict:
+        """A trace of zeros: one array per parameter, of the parameter's shape."""
         return {k: np.zeros_like(v) for k, v in self.params.items()}
 
+    def _observations(self, y) -> np.ndarray:
+        """``y`` as a finite float array of shape (n_runs, n_in) -- the observations."""
+        return _array("y", y, (self.n_runs, self.n_in))
+
     def forward(self, y):
-        """Hidden activations (R, H), outputs (R, O) and action probabilities (R, O) of (5.3)."""
-        y = np.asarray(y, dtype=float)
-        if y.shape != (self.n_runs, self.n_in):
-            raise ValueError(f"observations must have shape (n_runs, n_in) = {(self.n_runs, self.n_in)}; got {y.shape}")
+        """Hidden activations (R, H), outputs (R, O) and action probabilities (R, O) of (5.3).
+
+        ``y`` (R, I) is a finite real array; the parameters may be complex (complex-step checks).
+        """
+        y = self._observations(y)
         p = self.params
         h = np.tanh(np.einsum("rhi,ri->rh", p["W1"], y) + p["b1"])
         o = np.einsum("roh,rh->ro", p["W2"], h) + p["b2"]
-        z = np.exp(o - o.max(axis=1, keepdims=True))
-        return h, o, z / z.sum(axis=1, keepdims=True)
+        return h, o, softmax(o)                                             # (5.3)
 
     def sample(self, probs, rng):
-        """One action per run from (R, O) probabilities."""
-        return sample_from_uniforms(probs, rng.random(self.n_runs))
+        """One action per run from (R, O) probabilities: an integer array (R,).
+
+        Draws ``rng.random(R)`` and inverts each row's CDF
+        (:func:`course_lib.sampling.categorical_from_uniforms`; the CDF is normalised by its
+        last entry, which moves a draw only when ``u`` lies within ~1 ulp of a CDF value).
+        """
+        probs = _array("probs", probs, (self.n_runs, self.n_out))
+        return categorical_from_uniforms(probs, as_generator(rng).random(self.n_runs))
 
     def grad_log_prob(self, y, h, probs, u) -> dict:
-        """:math:`\\nabla\\ln\\Pr_u` by back-propagating the soft-max error, eqs. (5.4)-(5.6)."""
+        """:math:`\\nabla\\ln\\Pr_u` by back-propagating the soft-max error, eqs. (5.4)-(5.6).
+
+        ``y`` (R, I), ``h`` (R, H) and ``probs`` (R, O) from :meth:`forward`; ``u`` (R,) actions.
+        """
+        y = self._observations(y)
+        h = _array("h", h, (self.n_runs, self.n_hidden), allow_complex=True, finite=False)
+        probs = _array("probs", probs, (self.n_runs, self.n_out), allow_complex=True, finite=False)
+        u = _actions(u, self.n_out, self.n_runs)
         e = np.eye(self.n_out)[u] - probs                                   # (5.4)
         delta_o = e                                                         # (5.5), linear outputs
         delta_h = (1.0 - h ** 2) * np.einsum("ro,roh->rh", delta_o, self.params["W2"])   # (5.6)
-        return {"W1": delta_h[:, :, None] * np.asarray(y, dtype=float)[:, None, :], "b1": delta_h,
+        return {"W1": delta_h[:, :, None] * y[:, None, :], "b1": delta_h,
                 "W2": delta_o[:, :, None] * h[:, None, :], "b2": delta_o}
 
     def log_prob(self, y, u) -> np.ndarray:
-        """:math:`\\ln\\Pr_u` per run, for checking :meth:`grad_log_prob` by finite differences."""
+        """:math:`\\ln\\Pr_u` per run (R,), for checking :meth:`grad_log_prob` by finite differences.
+
+        The log-soft-max of :func:`course_lib.sampling.log_softmax`, rounded as
+        :math:`(o_u - m) - \\ln\\sum_a e^{o_a - m}` rather than its :math:`o_u - (m + \\ln\\sum)`:
+        the last bit differs, and chapter 8 prints a finite-difference check of this function
+        (``log_softmax(o)`` here moves its printed 5.6e-10 to 1.1e-09).
+        """
+        u = _actions(u, self.n_out, self.n_runs)
         _, o, _ = self.forward(y)
-        m = o.max(axis=1)
-        return o[np.arange(self.n_runs), u] - m - np.log(np.exp(o - m[:, None]).sum(axis=1))
+        m = o.real.max(axis=1, keepdims=True)
+        return (o - m)[np.arange(self.n_runs), u] - np.log(np.exp(o - m).sum(axis=1))
 
     def olpomdp_step(self, z: dict, grad: dict, reward, *, alpha: float, beta: float) -> dict:
-        """Trace (5.2) and update (5.7) for every run; returns the new trace (the parameters change in place)."""
-        r = np.asarray(reward, dtype=float)
+        """Trace (5.2) and update (5.7) for every run; returns the new trace (the parameters change in place).
+
+        ``z`` and ``grad`` hold one array per parameter (its shape); ``reward`` is (R,) or a scalar;
+        ``alpha >= 0`` (0: the trace only), ``0 <= beta < 1``.
+        """
+        alpha = check_real("alpha", alpha, low=0)
+        beta = check_real("beta", beta, low=0, high=1, high_open=True)
+        for name, d in (("z", z), ("grad", grad)):
+            if not isinstance(d, dict) or set(d) != set(NAMES):
+                raise ValueError(f"{name} must be a dict with keys {NAMES}; got {type(d).__name__}")
+            for k in NAMES:
+                if getattr(d[k], "shape", None) != self.params[k].shape:
+                    raise ValueError(f"{name}[{k!r}] must be an array of shape {self.params[k].shape}; "
+                                     f"got {d[k]!r:.60}")
+        r = (_array("reward", reward, (self.n_runs,)) if np.ndim(reward)
+             else np.full(self.n_runs, check_real("reward", reward)))
         new_z = {}
         for k in NAMES:
             new_z[k] = beta * z[k] + grad[k]                                 # (5.2)
@@ -116,9 +180,8 @@ class SoftmaxNetwork:
         return new_z
 
     def check_finite(self, step: int) -> None:
-        bad = np.zeros(self.n_runs, dtype=bool)
-        for v in self.params.values():
-            bad |= ~np.isfinite(v.reshape(self.n_runs, -1)).all(axis=1)
-        if bad.any():
-            raise FloatingPointError(f"NPGA diverged at step {step}: runs {np.flatnonzero(bad)[:10].tolist()} "
-                                     "have NaN/inf weights; reduce alpha")
+        """Stop with ``FloatingPointError`` if any run's weights are NaN/inf or beyond
+        :data:`course_lib._checks.DIVERGENCE_LIMIT` in magnitude (:func:`~course_lib._checks.check_finite_state`)."""
+        step = check_int("step", step, low=0)
+        flat = np.concatenate([v.reshape(self.n_runs, -1) for v in self.params.values()], axis=1)
+        check_finite_state(flat, step=step, learner="NPGA")
