@@ -137,12 +137,12 @@ def test_her_beats_plain_q_learning_on_the_barrier_map():
 @pytest.mark.parametrize("call, exc, msg", [
     (lambda: shortest_path_lengths(GridWorld(BARRIER_MAP, slip=0.1)), ValueError, "needs deterministic dynamics"),
     (lambda: shortest_path_lengths("grid"), TypeError, "env must be a GridWorld"),
-    (lambda: random_walks(ENV, 0, 5), ValueError, "n_episodes and length must be >= 1"),
+    (lambda: random_walks(ENV, 0, 5), ValueError, "n_episodes must be an integer >= 1"),
     (lambda: hindsight_pairs(np.zeros((2, 4), int), np.zeros((2, 3), int), 4), ValueError, r"k must be in \[1, 3\]"),
-    (lambda: k_step_test(ENV, None, [0], [1], 0), ValueError, "k must be >= 1"),
-    (lambda: train_pchid(ENV, *random_walks(ENV, 2, 3, rng=0), 2, model="mlp"), ValueError, "model must be 'tabular' or 'displacement'"),
-    (lambda: goal_q_learning(ENV, 10, her=True, epsilon=1.5), ValueError, r"epsilon must lie in \[0, 1\]"),
-    (lambda: goal_q_learning(ENV, 10, her=True, alpha=0.0), ValueError, r"alpha must lie in \(0, 1\]; got 0.0"),
+    (lambda: k_step_test(ENV, None, [0], [1], 0), ValueError, "k must be an integer >= 1"),
+    (lambda: train_pchid(ENV, *random_walks(ENV, 2, 3, rng=0), 2, model="mlp"), ValueError, "model must be one of 'tabular', 'displacement'"),
+    (lambda: goal_q_learning(ENV, 10, her=True, epsilon=1.5), ValueError, r"epsilon must satisfy 0.0 <= epsilon <= 1.0"),
+    (lambda: goal_q_learning(ENV, 10, her=True, alpha=0.0), ValueError, r"alpha must satisfy 0.0 < alpha <= 1.0; got 0.0"),
 ])
 def test_bad_input(call, exc, msg):
     with pytest.raises(exc, match=msg):
@@ -166,9 +166,80 @@ def test_pehid_grid_learns_and_is_reproducible():
 def test_pehid_bad_input():
     from course_lib.hindsight.pehid import linear_schedule, pehid_grid
 
-    with pytest.raises(ValueError, match="need 0 <= eps_end <= eps_start <= 1"):
+    with pytest.raises(ValueError, match=r"eps_end must satisfy 0.0 <= eps_end <= 0.1; got 0.5"):
         pehid_grid(ENV, n_rounds=2, episodes_per_round=2, K=1, eps_start=0.1, eps_end=0.5)
-    with pytest.raises(ValueError, match="n_rounds must be a positive integer"):
+    with pytest.raises(ValueError, match="n_rounds must be an integer >= 1"):
         pehid_grid(ENV, n_rounds=0, episodes_per_round=2, K=1)
-    with pytest.raises(ValueError, match="n must be >= 1"):
+    with pytest.raises(ValueError, match="n must be an integer >= 1"):
         linear_schedule(1, 0, 0)
+
+
+WALKS = random_walks(ENV, 3, 6, rng=0)
+S_ = ENV.n_cells
+
+
+@pytest.mark.parametrize("call, exc, msg", [
+    # -1 used to mean the last cell / action silently
+    (lambda: TabularHID(S_, 2).fit(1, [-1], [0], [0]), ValueError, r"s must be integer index\(es\) in \[0, 30\)"),
+    (lambda: TabularHID(S_, 2).fit(1, [0], [1], [-1]), ValueError, r"a must be integer index\(es\) in \[0, 4\)"),
+    (lambda: TabularHID(S_, 2).fit(0, [0], [1], [0]), ValueError, r"k must be an integer in \[1, 2\]"),  # table 0 unread
+    (lambda: TabularHID(S_, 2).fit(3, [0], [1], [0]), ValueError, r"k must be an integer in \[1, 2\]"),
+    (lambda: TabularHID(S_, 2).fit(1, [0, 1], [1], [0]), ValueError, "g must have the shape of s"),
+    (lambda: TabularHID(S_, 2).policy([0], [S_]), ValueError, "g must be integer index"),
+    (lambda: TabularHID(2.5, 2), TypeError, "n_cells must be an integer"),
+    (lambda: TabularHID(S_, 0), ValueError, "K must be an integer >= 1"),
+    (lambda: DisplacementHID(ENV).fit([0], [1], [4]), ValueError, r"a must be integer index\(es\) in \[0, 4\)"),
+    (lambda: DisplacementHID(ENV).fit([0, 1], [1, 2], [0]), ValueError, "a must have the shape of s"),
+    (lambda: DisplacementHID(ENV).logits([0.5], [1]), TypeError, "s must be integer index"),
+    (lambda: DisplacementHID(ENV, lr=0.0), ValueError, "lr must satisfy 0.0 < lr"),
+    (lambda: DisplacementHID("grid"), TypeError, "env must be a GridWorld"),
+    (lambda: rollout(ENV, "pi", [0], [1], 5), TypeError, "policy must be a callable"),
+    (lambda: rollout(ENV, lambda s, g: np.full(len(s), 7), [0], [1], 5), ValueError, "policy must return integer"),
+    (lambda: rollout(ENV, lambda s, g: s * 0, [0], [1], 2.5), TypeError, "max_steps must be an integer"),
+    (lambda: success_rate(ENV, lambda s, g: s * 0, (np.array([], int), np.array([], int))), ValueError,
+     r"pairs\[0\] must hold at least 1 pair"),                                        # used to return NaN
+    (lambda: success_rate(ENV, lambda s, g: s * 0, [0, 1, 2]), TypeError, "pairs must be a pair"),
+    (lambda: hindsight_pairs(WALKS[0], WALKS[1][:, :3], 1), ValueError, "states and actions must have shapes"),
+    (lambda: hindsight_pairs(WALKS[0] * 0 - 1, WALKS[1], 1), ValueError, "states must be integer index"),
+    (lambda: hindsight_pairs(*WALKS, 1.0), TypeError, "k must be an integer"),
+    (lambda: train_pchid(ENV, *WALKS, 7), ValueError, r"K must be an integer in \[1, 6\]"),
+    (lambda: train_pchid(ENV, WALKS[0][:, ::-1], WALKS[1], 2), ValueError, "states must follow env's moves"),
+    (lambda: train_pchid(ENV, *WALKS, 2, n_iter=5), ValueError, "model='tabular' takes none"),
+    (lambda: train_pchid(ENV, *WALKS, 2, callback=1), TypeError, "callback must be callable"),
+    (lambda: goal_q_learning(ENV, 10, her="yes"), TypeError, "her must be True or False"),
+    (lambda: goal_q_learning(ENV, 2.5, her=True), TypeError, "n_episodes must be an integer"),
+    (lambda: goal_q_learning(ENV, 10, her=True, gamma=float("nan")), ValueError, "gamma must be a finite real"),
+    (lambda: goal_q_learning(ENV, 10, her=True, n_relabel=-1), ValueError, "n_relabel must be an integer >= 0"),
+    (lambda: goal_q_learning(GridWorld(BARRIER_MAP, slip=0.2), 10, her=True), ValueError, "env.slip must be 0"),
+    (lambda: goal_q_learning("grid", 10, her=True), TypeError, "env must be a GridWorld"),
+])
+def test_bad_arguments_are_named(call, exc, msg):
+    with pytest.raises(exc, match=msg):
+        call()
+
+
+def test_displacement_fit_with_bincount_equals_add_at():
+    # the gradient sums moved from np.add.at to np.bincount: same numbers, bit for bit
+    from course_lib.sampling import softmax
+    s, g, a = hindsight_pairs(*random_walks(ENV, 40, 10, rng=5), 1)
+    hid = DisplacementHID(ENV, n_iter=3).fit(s, g, a)
+    ref = DisplacementHID(ENV, n_iter=3)
+    pair, where = np.unique(s * ENV.n_cells + g, return_inverse=True)
+    Y = np.zeros((len(pair), 4))
+    np.add.at(Y, (where, a), 1.0)
+    ps, pg = pair // ENV.n_cells, pair % ENV.n_cells
+    psi, pattern = ref._features(ps, pg)
+    n_pair = Y.sum(axis=1, keepdims=True)
+    count = np.bincount(ps * 9 + pattern, weights=n_pair[:, 0], minlength=ref.V.shape[0] * 9).reshape(ref.V.shape[:2])
+    per_entry = len(a) / np.maximum(count, 1.0)[:, :, None]
+    for _ in range(3):
+        z = psi @ ref.W + ref.V[ps, pattern]
+        p = np.exp(z - z.max(axis=1, keepdims=True))
+        p /= p.sum(axis=1, keepdims=True)
+        assert np.array_equal(p, softmax(z))
+        err = (n_pair * p - Y) / len(a)
+        gV = np.zeros_like(ref.V)
+        np.add.at(gV, (ps, pattern), err)
+        ref.W -= ref.lr * (psi.T @ err + ref.l2 * ref.W)
+        ref.V -= ref.lr * (per_entry * gV + ref.l2 * ref.V)
+    assert np.array_equal(hid.W, ref.W) and np.array_equal(hid.V, ref.V)

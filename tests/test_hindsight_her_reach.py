@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from course_lib.envs import PointReach
-from course_lib.hindsight import continuous as cont
+from course_lib.hindsight import pchid_reach as cont
 from course_lib.hindsight import her_reach as hr
 
 
@@ -45,7 +45,7 @@ def test_learnt_values_respect_the_return_bounds():
     w = hr.reach_q_learning(env, 400, her=True, gamma=gamma, tiles=tiles, rng=0)
     rng = np.random.default_rng(2)
     x, g = rng.uniform(-1, 1, (500, 2)), rng.uniform(-1, 1, (500, 2))
-    q = hr._q(w, tiles, x, g)
+    q = hr.q_values(w, tiles, x, g)
     assert q.max() <= 1e-9 and q.min() >= -1 / (1 - gamma) - 1e-6
 
 
@@ -57,7 +57,7 @@ def test_greedy_value_orders_tasks_by_distance():
     rng = np.random.default_rng(5)
     x, g = rng.uniform(-1, 1, (2000, 2)), rng.uniform(-1, 1, (2000, 2))
     j = cont.min_steps(env, x, g)
-    v = hr._q(w, tiles, x, g).max(axis=1)
+    v = hr.q_values(w, tiles, x, g).max(axis=1)
     means = [v[j == k].mean() for k in (2, 5, 10) if (j == k).any()]
     assert len(means) == 3 and means[0] > means[1] > means[2]
 
@@ -75,7 +75,7 @@ def test_bad_inputs():
         hr.DisplacementTiles(n_tilings=0)
     with pytest.raises(ValueError, match="width"):
         hr.DisplacementTiles(width=-1.0)
-    with pytest.raises(ValueError, match=r"\(M, 2\)"):
+    with pytest.raises(ValueError, match=r"displacements must have shape \(any, 2\)"):
         hr.DisplacementTiles()(np.zeros(3))
 
 
@@ -85,5 +85,36 @@ def test_divergence_is_reported():
     def poison(episodes, w):                     # a NaN written after the first batch ...
         w[0, 0] = np.nan
 
-    with pytest.raises(FloatingPointError, match="diverged after 32 episodes"):   # ... is caught after the second
+    with pytest.raises(FloatingPointError, match="reach_q_learning diverged at step 32"):   # ... is caught after the second
         hr.reach_q_learning(PointReach(), 32, her=False, batch=16, tiles=tiles, rng=0, callback=poison)
+
+
+def test_more_bad_inputs_are_named():
+    env, tiles = PointReach(), hr.DisplacementTiles(n_tilings=2)
+    w = np.zeros((tiles.n_features, 25))
+    x = np.zeros((3, 2))
+    for call, exc, msg in (
+            (lambda: hr.reach_q_learning(env, 10, her=1), TypeError, "her must be True or False"),
+            (lambda: hr.reach_q_learning(env, 10, her=True, tiles="tiles"), TypeError, "tiles must be a Disp"),
+            (lambda: hr.reach_q_learning(env, 10, her=True, batch=2.0), TypeError, "batch must be an integer"),
+            (lambda: hr.reach_q_learning(env, 10, her=True, callback=1), TypeError, "callback must be callable"),
+            (lambda: hr.greedy_success(env, w[:5], tiles, x, x), ValueError, "w must have shape"),
+            (lambda: hr.greedy_success(env, w, tiles, x[:0], x[:0]), ValueError, "x0 must hold at least 1"),
+            (lambda: hr.greedy_success(env, w, tiles, x, x[:2]), ValueError, "goals must have as many rows"),
+            (lambda: hr.greedy_success(env, w, tiles, x, x, max_steps=-1), ValueError, "max_steps must be"),
+            (lambda: hr.greedy_success("env", w, tiles, x, x), TypeError, "env must be a PointReach"),
+            (lambda: hr.q_values(w, None, x, x), TypeError, "tiles must be a DisplacementTiles"),
+            (lambda: hr.DisplacementTiles()(np.full((2, 2), np.nan)), ValueError, "displacements must be finite"),
+            (lambda: hr.DisplacementTiles(n_tilings=2.5), TypeError, "n_tilings must be an integer")):
+        with pytest.raises(exc, match=msg):
+            call()
+
+
+def test_divergence_by_magnitude_is_reported():
+    tiles = hr.DisplacementTiles(n_tilings=2, width=0.5)
+
+    def blow_up(episodes, w):
+        w[0, 0] = 1e300
+
+    with pytest.raises(FloatingPointError, match="exceed 1e\\+12 in magnitude; reduce alpha"):
+        hr.reach_q_learning(PointReach(), 32, her=False, batch=16, tiles=tiles, rng=0, callback=blow_up)

@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 
 from course_lib.envs import BARRIER_MAP, GridWorld, PointReach
-from course_lib.hindsight import continuous as cont
+from course_lib.hindsight import pchid_reach as cont
 from course_lib.hindsight import pchid
-from course_lib.hindsight.pehid import _standing, pehid_grid
+from course_lib.hindsight.pehid import pehid_grid, standing_policy
 
 GRID = GridWorld(BARRIER_MAP)
 
@@ -50,7 +50,7 @@ def test_pointreach_first_round_test_is_the_radius_check():
     x, g = rng.uniform(-1, 1, (2000, 2)), rng.uniform(-1, 1, (2000, 2))
     g[:500] = x[:500] + rng.normal(0, env.radius, (500, 2))           # many pairs near the radius
     for k in range(1, 5):
-        np.testing.assert_array_equal(cont.k_step_test(env, _standing, x, g, k),
+        np.testing.assert_array_equal(cont.k_step_test(env, standing_policy, x, g, k),
                                       np.linalg.norm(x - g, axis=1) > env.radius)
 
 
@@ -67,3 +67,21 @@ def test_both_first_rounds_learn():
 def test_bad_first_round():
     with pytest.raises(ValueError, match="first_round"):
         pehid_grid(GRID, n_rounds=1, episodes_per_round=2, K=1, first_round="skip")
+
+
+def test_bad_pehid_grid_arguments():
+    S = GRID.n_cells
+    kw = dict(n_rounds=1, episodes_per_round=2, K=1, length=3)
+    for bad, exc, msg in ((dict(K=4), ValueError, r"K must be an integer in \[1, 3\]"),
+                          (dict(episodes_per_round=0), ValueError, "episodes_per_round must be an integer >= 1"),
+                          (dict(eps_start=1.5), ValueError, "eps_start must satisfy"),
+                          (dict(eval_pairs=(np.array([-1]), np.array([0]))), ValueError, r"eval_pairs\[0\] must be"),
+                          (dict(eval_pairs=(np.array([0]), np.array([S]))), ValueError, r"eval_pairs\[1\] must be"),
+                          (dict(eval_pairs=np.zeros((2, 3), int)), TypeError, "eval_pairs must be a pair"),
+                          (dict(callback="f"), TypeError, "callback must be callable"),
+                          (dict(l2=-1.0), ValueError, "l2 must satisfy"),
+                          (dict(n_iter=2.5), TypeError, "n_iter must be an integer")):
+        with pytest.raises(exc, match=msg):
+            pehid_grid(GRID, **(kw | bad))
+    with pytest.raises(ValueError, match="needs deterministic dynamics"):
+        pehid_grid(GridWorld(BARRIER_MAP, slip=0.1), **kw)

@@ -7,34 +7,50 @@ Q-learning updates :math:`Q(s, g, a) \leftarrow Q + \alpha(r + \gamma\max_{a'}Q(
 on the episode's transitions with its own goal; HER {cite}`andrychowicz2017` (the
 "future" strategy) replays each transition also with ``n_relabel`` goals that the
 episode achieved later, for which the reward is informative even when the real goal
-was never reached.
+was never reached.  Used by chapter 10 (the continuous counterpart is
+:mod:`course_lib.hindsight.her_reach`).
 """
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
+from .._checks import ArgumentTypeError, check_bool, check_int, check_real
 from ..envs.gridworld import GridWorld
 from ..rng import as_generator
 
-__all__ = ["goal_q_learning"]
+__all__ = ["check_rates", "goal_q_learning"]
 
 
-def check_rates(epsilon, alpha, gamma):
+def check_rates(epsilon, alpha, gamma) -> tuple[float, float, float]:
     """Q-learning's rates: 0 <= epsilon <= 1, 0 < alpha <= 1, 0 < gamma <= 1 (ValueError naming the bad one)."""
-    if not 0 <= epsilon <= 1:
-        raise ValueError(f"epsilon must lie in [0, 1]; got {epsilon}")
-    for name, v in (("alpha", alpha), ("gamma", gamma)):
-        if not 0 < v <= 1:
-            raise ValueError(f"{name} must lie in (0, 1]; got {v}")
+    return (check_real("epsilon", epsilon, low=0.0, high=1.0),
+            check_real("alpha", alpha, low=0.0, high=1.0, low_open=True),
+            check_real("gamma", gamma, low=0.0, high=1.0, low_open=True))
 
 
 def goal_q_learning(env: GridWorld, n_episodes: int, *, her: bool, length: int = 30, epsilon: float = 0.2,
-                    alpha: float = 0.5, gamma: float = 0.95, n_relabel: int = 4, rng=None, callback=None,
-                    callback_every: int = 50):
-    """Train a goal-conditioned Q table, shape (S, S, 4); ``callback(episode, Q)`` every ``callback_every`` episodes."""
+                    alpha: float = 0.5, gamma: float = 0.95, n_relabel: int = 4, rng=None,
+                    callback: Callable | None = None, callback_every: int = 50) -> np.ndarray:
+    """Train a goal-conditioned Q table, shape (S, S, 4); ``callback(episode, Q)`` every ``callback_every`` episodes.
+
+    ``env`` must be deterministic (``slip = 0``) with at least two cells.  With
+    ``0 < alpha <= 1`` each update is a convex combination of the entry and a target, so for
+    ``gamma < 1`` the table stays within ``[-1/(1-gamma), 0]``: no divergence check is needed.
+    """
+    if not isinstance(env, GridWorld):
+        raise ArgumentTypeError(f"env must be a GridWorld; got {type(env).__name__}")
     if env.slip != 0:
-        raise ValueError("goal_q_learning here assumes deterministic moves (slip = 0)")
-    check_rates(epsilon, alpha, gamma)
+        raise ValueError(f"env.slip must be 0: goal_q_learning here assumes deterministic moves; got {env.slip}")
+    if env.n_cells < 2:
+        raise ValueError(f"env must have at least 2 cells (a goal other than the start); got {env.n_cells}")
+    n_episodes, length = check_int("n_episodes", n_episodes), check_int("length", length)
+    n_relabel, callback_every = check_int("n_relabel", n_relabel, low=0), check_int("callback_every", callback_every)
+    her = check_bool("her", her)
+    epsilon, alpha, gamma = check_rates(epsilon, alpha, gamma)
+    if callback is not None and not callable(callback):
+        raise ArgumentTypeError(f"callback must be callable or None; got {callback!r}")
     g_rng = as_generator(rng)
     S = env.n_cells
     Q = np.zeros((S, S, 4))

@@ -1,5 +1,8 @@
 r"""A simple HER baseline for :class:`~course_lib.envs.PointReach`: tile-coded Q-learning with relabelling.
 
+Used by chapter 10.  Episodes step through the environment's own physics,
+:func:`~course_lib.envs.point_reach.point_reach_step`.
+
 The continuous counterpart of :func:`course_lib.hindsight.her.goal_q_learning`, and the
 kind of baseline the HER paper {cite}`andrychowicz2017` improves on with a deep critic:
 
@@ -26,14 +29,17 @@ discusses what that does to the comparison with and without HER.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
-from ..envs.point_reach import PointReach
-from .._checks import check_int, check_real
+from .._checks import ArgumentTypeError, check_array, check_bool, check_finite_state, check_int, check_real
+from ..envs.point_reach import PointReach, point_reach_step
 from ..rng import as_generator
 from .her import check_rates
+from .pchid_reach import check_pairs, check_reach_env
 
-__all__ = ["ACTIONS", "DisplacementTiles", "reach_q_learning", "greedy_success"]
+__all__ = ["ACTIONS", "DisplacementTiles", "q_values", "reach_q_learning", "greedy_success"]
 
 _LEVELS = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
 ACTIONS = np.array([(a, b) for a in _LEVELS for b in _LEVELS])
@@ -62,43 +68,70 @@ class DisplacementTiles:
         self.offsets = (np.arange(self.n_tilings)[:, None] * np.array([1.0, 3.0]) / self.n_tilings % 1.0) * self.width
 
     def __call__(self, d) -> np.ndarray:
-        d = np.asarray(d, dtype=float)
-        if d.ndim != 2 or d.shape[1] != 2:
-            raise ValueError(f"displacements must have shape (M, 2); got {d.shape}")
+        """Active tile of each tiling: displacements (M, 2) -> int (M, n_tilings) (clipped to [-2, 2]^2)."""
+        d = check_array("displacements", d, shape=(None, 2))
+        return self._index(d)
+
+    def _index(self, d: np.ndarray) -> np.ndarray:
         ij = np.floor((np.clip(d, -2, 2)[:, None, :] + 2 + self.offsets) / self.width).astype(np.int64)
         return (np.arange(self.n_tilings) * self.per_side + ij[..., 0]) * self.per_side + ij[..., 1]
 
 
 def _q(w, tiles, x, g):
-    """Q-values of all actions, shape (M, 25)."""
-    return w[tiles(g - x)].sum(axis=1)
+    """:func:`q_values` without the checks (the learner's inner loop)."""
+    return w[tiles._index(g - x)].sum(axis=1)
 
 
-def greedy_success(env: PointReach, w, tiles, x0, goals, max_steps: int | None = None) -> float:
-    """Fraction of tasks ``(x0[i], goals[i])`` the greedy policy of ``w`` solves within ``max_steps``."""
-    x = np.array(x0, dtype=float, copy=True)
-    goals = np.asarray(goals, float)
+def _check_weights(w, tiles) -> tuple[np.ndarray, DisplacementTiles]:
+    if not isinstance(tiles, DisplacementTiles):
+        raise ArgumentTypeError(f"tiles must be a DisplacementTiles; got {type(tiles).__name__}")
+    return check_array("w", w, shape=(tiles.n_features, len(ACTIONS))), tiles
+
+
+def q_values(w, tiles: DisplacementTiles, x, g) -> np.ndarray:
+    """:math:`Q(x, g, a)` of all 25 actions: weights (F, 25), pairs (M, 2) -> (M, 25)."""
+    w, tiles = _check_weights(w, tiles)
+    x, g = check_pairs(x, g, arena=(False, False))
+    return _q(w, tiles, x, g)
+
+
+def greedy_success(env: PointReach, w, tiles: DisplacementTiles, x0, goals, max_steps: int | None = None) -> float:
+    """Fraction of tasks ``(x0[i], goals[i])`` (shapes (M, 2), M >= 1) the greedy policy of ``w`` solves.
+
+    Each task runs for ``max_steps`` steps (default ``env.max_steps``) and counts as solved
+    once within ``radius`` of its goal.
+    """
+    check_reach_env(env)
+    w, tiles = _check_weights(w, tiles)
+    x, goals = check_pairs(x0, goals, names=("x0", "goals"), arena=(True, False), min_pairs=1)
+    max_steps = env.max_steps if max_steps is None else check_int("max_steps", max_steps, low=0)
     done = np.linalg.norm(x - goals, axis=1) <= env.radius
-    for _ in range(env.max_steps if max_steps is None else max_steps):
+    for _ in range(max_steps):
         a = _q(w, tiles, x, goals).argmax(axis=1)
-        x = np.where(done[:, None], x, np.clip(x + env.max_speed * ACTIONS[a], -1, 1))
+        x = np.where(done[:, None], x, point_reach_step(x, ACTIONS[a], env.max_speed))
         done |= np.linalg.norm(x - goals, axis=1) <= env.radius
     return float(done.mean())
 
 
 def reach_q_learning(env: PointReach, n_episodes: int, *, her: bool, batch: int = 16, epsilon: float = 0.3,
                      alpha: float = 1.0, gamma: float = 0.98, n_relabel: int = 4, sweeps: int = 4,
-                     tiles: DisplacementTiles | None = None, rng=None, callback=None):
+                     tiles: DisplacementTiles | None = None, rng=None,
+                     callback: Callable | None = None) -> np.ndarray:
     """Train the tile-coded goal-conditioned Q-function on ``env``; returns the weights, shape (F, 25).
 
     ``n_episodes`` is rounded up to a whole number of batches; ``callback(episodes, w)``
-    runs after every batch.  Raises ``FloatingPointError`` if the weights become NaN/inf.
+    runs after every batch.  Raises ``FloatingPointError`` if the weights become NaN/inf or
+    exceed :data:`~course_lib._checks.DIVERGENCE_LIMIT` in magnitude.
     """
-    if not isinstance(env, PointReach):
-        raise TypeError(f"env must be a PointReach; got {type(env).__name__}")
+    check_reach_env(env)
     n_episodes, batch, sweeps = (check_int(k, v) for k, v in (("n_episodes", n_episodes), ("batch", batch), ("sweeps", sweeps)))
     n_relabel = check_int("n_relabel", n_relabel, low=0)
+    her = check_bool("her", her)
     check_rates(epsilon, alpha, gamma)
+    if tiles is not None and not isinstance(tiles, DisplacementTiles):
+        raise ArgumentTypeError(f"tiles must be a DisplacementTiles or None; got {type(tiles).__name__}")
+    if callback is not None and not callable(callback):
+        raise ArgumentTypeError(f"callback must be callable or None; got {callback!r}")
     g_rng = as_generator(rng)
     tiles = DisplacementTiles() if tiles is None else tiles
     A, T, F = len(ACTIONS), env.max_steps, tiles.n_features
@@ -113,7 +146,7 @@ def reach_q_learning(env: PointReach, n_episodes: int, *, her: bool, batch: int 
         for _ in range(T):
             greedy = _q(w, tiles, x, goal).argmax(axis=1)
             a = np.where(g_rng.random(batch) < epsilon, g_rng.integers(A, size=batch), greedy)
-            x = np.clip(x + env.max_speed * ACTIONS[a], -1, 1)
+            x = point_reach_step(x, ACTIONS[a], env.max_speed)
             xs.append(x)
             acts.append(a)
         X, U = np.stack(xs, axis=1), np.stack(acts, axis=1)        # (batch, T+1, 2), (batch, T)
@@ -128,7 +161,7 @@ def reach_q_learning(env: PointReach, n_episodes: int, *, her: bool, batch: int 
         before = np.cumsum(hit, axis=2) - hit == 0                  # no earlier arrival in that episode
         keep = before.reshape(-1) & (np.linalg.norm(S - G, axis=1) > env.radius)
         S, S2, Aa, G, reached = S[keep], S2[keep], Aa[keep], G[keep], hit.reshape(-1)[keep]
-        f = tiles(G - S)
+        f = tiles._index(G - S)
         idx = (f * A + Aa[:, None]).reshape(-1)                     # flat index of each touched weight
         count = np.bincount(idx, minlength=F * A).reshape(F, A)
         for _ in range(sweeps):
@@ -136,8 +169,7 @@ def reach_q_learning(env: PointReach, n_episodes: int, *, her: bool, batch: int 
             err = target - w[f, Aa[:, None]].sum(axis=1)
             total = np.bincount(idx, weights=np.repeat(err, tiles.n_tilings), minlength=F * A).reshape(F, A)
             w += alpha / tiles.n_tilings * total / np.maximum(count, 1)
-        if not np.all(np.isfinite(w)):
-            raise FloatingPointError(f"reach_q_learning diverged after {done_episodes} episodes; reduce alpha")
+        check_finite_state(w[None], step=done_episodes, learner="reach_q_learning", cause="reduce alpha")
         if callback is not None:
             callback(done_episodes, w)
     return w

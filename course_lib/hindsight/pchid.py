@@ -20,7 +20,8 @@ Two learners implement HID as supervised learning: :class:`TabularHID`, one tabl
 :math:`k` (no generalisation: exact, so ``TEST`` can be checked against BFS), and
 :class:`DisplacementHID`, a softmax over features of the displacement :math:`g - s`
 shared by all cells plus a per-cell correction — the generalising model with which the
-talk's claims about extrapolation can be tested.
+talk's claims about extrapolation can be tested.  Used by chapters 10 and 11 (the PointReach
+counterpart is :mod:`course_lib.hindsight.pchid_reach`).
 
 ==================  =============  ==============================================
 array               shape          meaning
@@ -34,26 +35,58 @@ array               shape          meaning
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Callable
 
 import numpy as np
 
-from ..envs.gridworld import MOVES, GridWorld
+from .._checks import ArgumentTypeError, check_choice, check_index, check_int, check_real
+from ..envs.gridworld import GridWorld
 from ..rng import as_generator
+from ..sampling import softmax
 
-__all__ = ["shortest_path_lengths", "random_walks", "rollout", "k_step_test", "hindsight_pairs",
+__all__ = ["check_grid_env", "check_cell_pairs", "shortest_path_lengths", "random_walks", "rollout", "k_step_test", "hindsight_pairs",
            "TabularHID", "DisplacementHID", "train_pchid", "success_rate"]
 
+Policy = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
-def _check_env(env):
+
+def check_grid_env(env, *, deterministic: bool = True) -> GridWorld:
+    """``env`` if it is a :class:`~course_lib.envs.GridWorld` (with ``slip = 0`` if ``deterministic``)."""
     if not isinstance(env, GridWorld):
-        raise TypeError(f"env must be a GridWorld; got {type(env).__name__}")
-    if env.slip != 0:
+        raise ArgumentTypeError(f"env must be a GridWorld; got {type(env).__name__}")
+    if deterministic and env.slip != 0:
         raise ValueError(f"PCHID's k-step solvability needs deterministic dynamics; env.slip = {env.slip}")
+    return env
+
+
+def _cells(n_cells: int, s, g, *, names=("s", "g"), min_pairs: int = 0):
+    """State and goal cells as int64 arrays of the same shape (M,), each an index in [0, n_cells)."""
+    out = [np.atleast_1d(check_index(name, x, n_cells)) for name, x in zip(names, (s, g))]
+    for name, x in zip(names, out):
+        if x.ndim != 1:
+            raise ValueError(f"{name} must have shape (M,); got shape {x.shape}")
+    if out[0].shape != out[1].shape:
+        raise ValueError(f"{names[1]} must have the shape of {names[0]} {out[0].shape}; got {out[1].shape}")
+    if len(out[0]) < min_pairs:
+        raise ValueError(f"{names[0]} must hold at least {min_pairs} pair(s); got {len(out[0])}")
+    return out
+
+
+def _check_policy(policy) -> Policy:
+    if not callable(policy):
+        raise ArgumentTypeError(f"policy must be a callable policy(s, g) -> actions (M,); got {policy!r}")
+    return policy
+
+
+def _check_callback(callback):
+    if callback is not None and not callable(callback):
+        raise ArgumentTypeError(f"callback must be callable or None; got {callback!r}")
+    return callback
 
 
 def shortest_path_lengths(env: GridWorld) -> np.ndarray:
     """BFS distances ``dist[s, g]`` between all cells (-1 where unreachable), shape (S, S)."""
-    _check_env(env)
+    check_grid_env(env)
     S = env.n_cells
     dist = np.full((S, S), -1, dtype=np.int64)
     for s in range(S):
@@ -76,9 +109,8 @@ def random_walks(env: GridWorld, n_episodes: int, length: int, rng=None):
     states : ndarray of int, shape (n_episodes, length + 1)
     actions : ndarray of int, shape (n_episodes, length)
     """
-    _check_env(env)
-    if n_episodes < 1 or length < 1:
-        raise ValueError(f"n_episodes and length must be >= 1; got {n_episodes}, {length}")
+    check_grid_env(env)
+    n_episodes, length = check_int("n_episodes", n_episodes), check_int("length", length)
     g = as_generator(rng)
     actions = g.integers(4, size=(n_episodes, length))
     states = np.empty((n_episodes, length + 1), dtype=np.int64)
@@ -88,20 +120,24 @@ def random_walks(env: GridWorld, n_episodes: int, length: int, rng=None):
     return states, actions
 
 
-def rollout(env: GridWorld, policy, s, g, max_steps: int) -> np.ndarray:
+def rollout(env: GridWorld, policy: Policy, s, g, max_steps: int) -> np.ndarray:
     """Steps the greedy ``policy(s, g) -> a`` takes to reach ``g`` from ``s`` (``inf`` if not within ``max_steps``).
 
-    ``policy`` maps arrays of cells and goals to actions; an action of -1 means "no idea"
-    (the pair is outside the policy's domain) and counts as failure.
+    ``policy`` maps arrays of cells and goals (M,) to actions (M,) in {-1, 0, 1, 2, 3}; an
+    action of -1 means "no idea" (the pair is outside the policy's domain) and counts as
+    failure.  Returns float (M,).
     """
-    s = np.array(s, dtype=np.int64, copy=True)
-    g = np.asarray(g, dtype=np.int64)
+    check_grid_env(env)
+    _check_policy(policy)
+    s, g = _cells(env.n_cells, s, g)
+    max_steps = check_int("max_steps", max_steps, low=0)
+    s = s.copy()
     steps = np.where(s == g, 0.0, np.inf)
     active = s != g
     for k in range(1, max_steps + 1):
         if not active.any():
             break
-        a = policy(s[active], g[active])
+        a = _act(policy, s[active], g[active])
         known = a >= 0
         idx = np.flatnonzero(active)
         moved = env.next_cell[s[idx[known]], a[known]]
@@ -113,22 +149,47 @@ def rollout(env: GridWorld, policy, s, g, max_steps: int) -> np.ndarray:
     return steps
 
 
-def k_step_test(env: GridWorld, policy, s, g, k: int) -> np.ndarray:
+def _act(policy: Policy, s: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """The policy's actions, checked: integers in {-1, ..., 3} of shape (M,)."""
+    a = np.asarray(policy(s, g))
+    if a.shape != s.shape or not np.issubdtype(a.dtype, np.integer) or (a.size and (a.min() < -1 or a.max() > 3)):
+        raise ValueError(f"policy must return integer actions in {{-1, 0, 1, 2, 3}} of shape {s.shape}; "
+                         f"got {a.dtype} shape {a.shape}")
+    return a
+
+
+def k_step_test(env: GridWorld, policy: Policy | None, s, g, k: int) -> np.ndarray:
     """The talk's TEST: True where the current policy does *not* reach ``g`` from ``s`` within ``k - 1`` steps.
 
     With a policy that solves every pair of fewer than ``k`` steps optimally, TEST is exact:
-    True exactly when the pair needs ``k`` steps or more.
+    True exactly when the pair needs ``k`` steps or more.  ``policy`` is not called (and may be
+    ``None``) when ``k = 1``.  Returns bool (M,).
     """
-    if k < 1:
-        raise ValueError(f"k must be >= 1; got {k}")
+    check_grid_env(env)
+    k = check_int("k", k)
     if k == 1:
-        return np.asarray(s) != np.asarray(g)
+        s, g = _cells(env.n_cells, s, g)
+        return s != g
     return ~np.isfinite(rollout(env, policy, s, g, k - 1))
 
 
-def hindsight_pairs(states, actions, k: int):
-    """Eq. (3)'s data for step ``k``: ``(s_t, g = s_{t+k}, a_t)`` for every t, flattened to shape (M,)."""
-    states, actions = np.asarray(states), np.asarray(actions)
+def _episodes(states, actions, n_cells: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Integer episodes: states (N, T+1) in [0, n_cells) (non-negative if ``n_cells`` is None), actions (N, T)."""
+    states = check_index("states", states, np.iinfo(np.int64).max if n_cells is None else n_cells)
+    actions = check_index("actions", actions, 4)
+    if np.ndim(states) != 2 or np.ndim(actions) != 2 or actions.shape != (states.shape[0], states.shape[1] - 1):
+        raise ValueError(f"states and actions must have shapes (N, T+1) and (N, T); got {np.shape(states)} "
+                         f"and {np.shape(actions)}")
+    return states, actions
+
+
+def hindsight_pairs(states, actions, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eq. (3)'s data for step ``k``: ``(s_t, g = s_{t+k}, a_t)`` for every t, flattened to shape (M,).
+
+    ``states`` (N, T+1) are non-negative cell indices, ``actions`` (N, T) in {0, 1, 2, 3}.
+    """
+    states, actions = _episodes(states, actions)
+    k = check_int("k", k)
     if not 1 <= k <= actions.shape[1]:
         raise ValueError(f"k must be in [1, {actions.shape[1]}] (the episode length); got {k}")
     return states[:, :-k].ravel(), states[:, k:].ravel(), actions[:, : actions.shape[1] - k + 1].ravel()
@@ -137,17 +198,22 @@ def hindsight_pairs(states, actions, k: int):
 class TabularHID:
     """One table of action counts per sub-space :math:`(\\mathcal S\\times\\mathcal G)_k` (Definition 4)."""
 
-    def __init__(self, n_cells: int, K: int):
-        self.K, self.n_cells = int(K), int(n_cells)
-        self.counts = np.zeros((self.K + 1, n_cells, n_cells, 4))
+    def __init__(self, n_cells: int, K: int) -> None:
+        self.n_cells, self.K = check_int("n_cells", n_cells), check_int("K", K)
+        self.counts = np.zeros((self.K + 1, self.n_cells, self.n_cells, 4))
 
-    def fit(self, k: int, s, g, a):
+    def fit(self, k: int, s, g, a) -> TabularHID:
+        """Count the demonstrations ``(s, g, a)`` (each (M,)) in table ``k`` (1 <= k <= K)."""
+        k = check_int("k", k, high=self.K)
+        (s, g), a = _cells(self.n_cells, s, g), check_index("a", a, 4)
+        if np.shape(a) != s.shape:
+            raise ValueError(f"a must have the shape of s {s.shape}; got {np.shape(a)}")
         np.add.at(self.counts[k], (s, g, a), 1.0)
         return self
 
-    def policy(self, s, g):
+    def policy(self, s, g) -> np.ndarray:
         """Policy continuation: the smallest k whose table knows (s, g) decides; -1 if none does."""
-        s, g = np.asarray(s), np.asarray(g)
+        s, g = _cells(self.n_cells, s, g)
         out = np.full(s.shape, -1, dtype=np.int64)
         for k in range(self.K, 0, -1):                 # later overwritten by smaller k: restriction property
             c = self.counts[k, s, g]
@@ -169,8 +235,11 @@ class DisplacementHID:
     the number that entry sees.
     """
 
-    def __init__(self, env: GridWorld, *, l2: float = 1e-3, n_iter: int = 300, lr: float = 1.0):
-        self.env, self.l2, self.n_iter, self.lr = env, float(l2), int(n_iter), float(lr)
+    def __init__(self, env: GridWorld, *, l2: float = 1e-3, n_iter: int = 300, lr: float = 1.0) -> None:
+        self.env = check_grid_env(env, deterministic=False)
+        self.l2 = check_real("l2", l2, low=0.0)
+        self.n_iter = check_int("n_iter", n_iter, low=0)
+        self.lr = check_real("lr", lr, low=0.0, low_open=True)
         self.rc = np.array(env.cells, dtype=float)
         self.scale = float(max(env.chars.shape))
         self.W = np.zeros((5, 4))
@@ -182,40 +251,48 @@ class DisplacementHID:
         pattern = ((np.sign(d[:, 0]) + 1) * 3 + np.sign(d[:, 1]) + 1).astype(np.int64)
         return psi, pattern
 
-    def logits(self, s, g):
-        psi, pattern = self._features(np.asarray(s), np.asarray(g))
-        return psi @ self.W + self.V[np.asarray(s), pattern]
+    def logits(self, s, g) -> np.ndarray:
+        """Logits of the 4 moves, shape (M, 4), for cells and goals (M,)."""
+        s, g = _cells(self.env.n_cells, s, g)
+        psi, pattern = self._features(s, g)
+        return psi @ self.W + self.V[s, pattern]
 
-    def fit(self, s, g, a):
-        s, g, a = np.asarray(s), np.asarray(g), np.asarray(a)
+    def fit(self, s, g, a) -> DisplacementHID:
+        """``n_iter`` more gradient steps on the demonstrations ``(s, g, a)``, each (M,) (M = 0: only the L2 penalty acts)."""
+        s, g = _cells(self.env.n_cells, s, g)
+        a = check_index("a", a, 4)
+        if np.shape(a) != s.shape:
+            raise ValueError(f"a must have the shape of s {s.shape}; got {np.shape(a)}")
         n = len(a)
         # the loss depends on the data only through the action counts of each distinct (s, g) pair
         pair, where = np.unique(s * self.env.n_cells + g, return_inverse=True)
-        Y = np.zeros((len(pair), 4))
-        np.add.at(Y, (where, a), 1.0)                          # (pairs, 4) action counts
+        # (pairs, 4) action counts (bincount adds the same ones in the same order as np.add.at)
+        Y = np.bincount(where * 4 + a, minlength=len(pair) * 4).astype(float).reshape(len(pair), 4)
         s, g = pair // self.env.n_cells, pair % self.env.n_cells
         psi, pattern = self._features(s, g)
         n_pair = Y.sum(axis=1, keepdims=True)
         cell = s * 9 + pattern                                 # flat index of V[s, pattern]
         count = np.bincount(cell, weights=n_pair[:, 0], minlength=self.V.shape[0] * 9).reshape(self.V.shape[:2])
         per_entry = n / np.maximum(count, 1.0)[:, :, None]     # each V[s, pattern] sees only its own examples
+        entry = (cell[:, None] * 4 + np.arange(4)).ravel()    # flat index of V[s, pattern, a], row by row
         for _ in range(self.n_iter):
             z = psi @ self.W + self.V[s, pattern]
-            p = np.exp(z - z.max(axis=1, keepdims=True))
-            p /= p.sum(axis=1, keepdims=True)
+            p = softmax(z)
             err = (n_pair * p - Y) / n                         # gradient of the mean cross-entropy w.r.t. logits
-            gV = np.zeros_like(self.V)
-            np.add.at(gV, (s, pattern), err)
+            # sum of err over the pairs sharing V[s, pattern]: np.add.at's sums, in its order, but faster
+            gV = np.bincount(entry, weights=err.ravel(), minlength=self.V.size).reshape(self.V.shape)
             self.W -= self.lr * (psi.T @ err + self.l2 * self.W)
             # a step per entry scaled to its own examples (a diagonal preconditioner), so rare detours are learnt
             self.V -= self.lr * (per_entry * gV + self.l2 * self.V)
         return self
 
-    def policy(self, s, g):
+    def policy(self, s, g) -> np.ndarray:
+        """The most likely move, int (M,)."""
         return self.logits(s, g).argmax(axis=1)
 
 
-def train_pchid(env: GridWorld, states, actions, K: int, *, model: str = "tabular", callback=None, **model_kw):
+def train_pchid(env: GridWorld, states, actions, K: int, *, model: str = "tabular",
+                callback: Callable | None = None, **model_kw) -> tuple[TabularHID | DisplacementHID, dict]:
     """PCHID: for k = 1..K, keep the k-step hindsight pairs that TEST accepts, then extend the policy.
 
     Parameters
@@ -223,7 +300,8 @@ def train_pchid(env: GridWorld, states, actions, K: int, *, model: str = "tabula
     env : GridWorld
         Deterministic (``slip = 0``).
     states, actions : ndarray of int, shapes (N, T+1) and (N, T)
-        The experience, e.g. from :func:`random_walks`; used for every k.
+        The experience, e.g. from :func:`random_walks`; used for every k.  It must follow
+        ``env``'s moves, ``states[:, t + 1] == env.next_cell[states[:, t], actions[:, t]]``.
     K : int
         Largest number of steps of a hindsight pair, ``1 <= K <= T``.
     model : {"tabular", "displacement"}
@@ -233,7 +311,7 @@ def train_pchid(env: GridWorld, states, actions, K: int, *, model: str = "tabula
         ``callback(k, model)``, called after each k: one run to ``K`` also yields the
         policies for every smaller K (the method is sequential in k).
     **model_kw
-        Passed to :class:`DisplacementHID`.
+        Passed to :class:`DisplacementHID` (none allowed with ``model="tabular"``).
 
     Returns
     -------
@@ -246,15 +324,20 @@ def train_pchid(env: GridWorld, states, actions, K: int, *, model: str = "tabula
     Implements Algorithm ``ch10-alg-pchid`` (chapter 10): step *k* of the box is the code
     marked ``# step k``.
     """
-    _check_env(env)
-    if K < 1:
-        raise ValueError(f"K must be >= 1; got {K}")
+    check_grid_env(env)
+    states, actions = _episodes(states, actions, env.n_cells)
+    if not np.array_equal(states[:, 1:], env.next_cell[states[:, :-1], actions]):
+        raise ValueError("states must follow env's moves: states[:, t + 1] == env.next_cell[states[:, t], "
+                         "actions[:, t]]")
+    K = check_int("K", K, high=actions.shape[1])
+    check_choice("model", model, ("tabular", "displacement"))
+    _check_callback(callback)
+    if model == "tabular" and model_kw:
+        raise ValueError(f"model_kw are DisplacementHID's; model='tabular' takes none; got {sorted(model_kw)}")
     if model == "tabular":
         hid = TabularHID(env.n_cells, K)                                   # step 1
     elif model == "displacement":
         hid = DisplacementHID(env, **model_kw)                             # step 1
-    else:
-        raise ValueError(f"model must be 'tabular' or 'displacement'; got {model!r}")
     accepted, data = {}, []
     for k in range(1, K + 1):                                              # step 2
         s, g, a = hindsight_pairs(states, actions, k)                      # step 3
@@ -270,7 +353,15 @@ def train_pchid(env: GridWorld, states, actions, K: int, *, model: str = "tabula
     return hid, accepted                                                   # step 6
 
 
-def success_rate(env: GridWorld, policy, pairs, max_steps: int = 50) -> float:
-    """Fraction of ``pairs = (s, g)`` the greedy policy solves within ``max_steps``."""
-    s, g = pairs
+def success_rate(env: GridWorld, policy: Policy, pairs, max_steps: int = 50) -> float:
+    """Fraction of ``pairs = (s, g)`` (two int arrays (M,), M >= 1) the greedy policy solves within ``max_steps``."""
+    check_grid_env(env, deterministic=False)
+    s, g = check_cell_pairs(env, pairs, "pairs")
     return float(np.isfinite(rollout(env, policy, s, g, max_steps)).mean())
+
+
+def check_cell_pairs(env: GridWorld, pairs, name: str = "pairs") -> list[np.ndarray]:
+    """``pairs = (s, g)``: two arrays of ``env``'s cells of one shape (M,), M >= 1, as int64 arrays."""
+    if not isinstance(pairs, (tuple, list)) or len(pairs) != 2:
+        raise ArgumentTypeError(f"{name} must be a pair (s, g) of cell arrays; got {type(pairs).__name__}")
+    return _cells(env.n_cells, *pairs, names=(f"{name}[0]", f"{name}[1]"), min_pairs=1)

@@ -27,37 +27,48 @@ the radius.)
 
 Success rate is recorded against the number of environment steps used, the measure of
 sample efficiency used to compare with PCHID (which learns from random walks, one k after
-another).
+another).  Used by chapter 11; PointReach episodes step through the environment's own
+physics, :func:`~course_lib.envs.point_reach.point_reach_step`.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
+from .._checks import ArgumentTypeError, check_choice, check_int, check_real
 from ..envs.gridworld import GridWorld
-from ..envs.point_reach import PointReach
+from ..envs.point_reach import PointReach, point_reach_step
 from ..rng import as_generator
-from . import continuous as cont
 from . import pchid
+from . import pchid_reach as reach
 
-__all__ = ["linear_schedule", "pehid_grid", "pehid_reach"]
+__all__ = ["linear_schedule", "standing_policy", "pehid_grid", "pehid_reach"]
 
 
 def linear_schedule(start: float, end: float, n: int) -> np.ndarray:
-    """``n`` values decaying linearly from ``start`` to ``end``."""
-    if n < 1:
-        raise ValueError(f"n must be >= 1; got {n}")
+    """``n`` values decaying linearly from ``start`` to ``end``; shape (n,)."""
+    start, end = check_real("start", start), check_real("end", end)
+    n = check_int("n", n)
     return np.linspace(start, end, n) if n > 1 else np.array([start], float)
 
 
 def _check_rounds(n_rounds, episodes_per_round, length, K):
-    for name, v in (("n_rounds", n_rounds), ("episodes_per_round", episodes_per_round), ("length", length), ("K", K)):
-        if int(v) != v or v < 1:
-            raise ValueError(f"{name} must be a positive integer; got {v!r}")
+    n = [check_int(name, v) for name, v in (("n_rounds", n_rounds), ("episodes_per_round", episodes_per_round),
+                                            ("length", length))]
+    return (*n, check_int("K", K, high=n[2]))
+
+
+def _check_schedule(name: str, start, end, high=None):
+    """``0 <= end <= start (<= high)``, each checked by name."""
+    start = check_real(f"{name}_start", start, low=0.0, high=high)
+    end = check_real(f"{name}_end", end, low=0.0, high=start)
+    return start, end
 
 
 def pehid_grid(env: GridWorld, *, n_rounds: int, episodes_per_round: int, K: int, length: int = 30,
                eps_start: float = 1.0, eps_end: float = 0.1, eval_pairs=None, first_round: str = "test",
-               callback=None, rng=None, **model_kw):
+               callback: Callable | None = None, rng=None, **model_kw) -> tuple:
     r"""PEHID on a deterministic grid world with :class:`~course_lib.hindsight.pchid.DisplacementHID`.
 
     ``first_round`` is ``"test"`` (the first round's pairs are TESTed against the uniformly
@@ -80,12 +91,14 @@ def pehid_grid(env: GridWorld, *, n_rounds: int, episodes_per_round: int, K: int
     Implements Algorithm ``ch11-alg-pehid`` (chapter 11): step *k* of the box is the code
     marked ``# step k``.
     """
-    pchid._check_env(env)
-    _check_rounds(n_rounds, episodes_per_round, length, K)
-    if not 0 <= eps_end <= eps_start <= 1:
-        raise ValueError(f"need 0 <= eps_end <= eps_start <= 1; got {eps_start}, {eps_end}")
-    if first_round not in ("test", "keep"):
-        raise ValueError(f"first_round must be 'test' or 'keep'; got {first_round!r}")
+    pchid.check_grid_env(env)
+    n_rounds, episodes_per_round, length, K = _check_rounds(n_rounds, episodes_per_round, length, K)
+    eps_start, eps_end = _check_schedule("eps", eps_start, eps_end, high=1.0)
+    check_choice("first_round", first_round, ("test", "keep"))
+    if eval_pairs is not None:
+        eval_pairs = tuple(pchid.check_cell_pairs(env, eval_pairs, "eval_pairs"))
+    if callback is not None and not callable(callback):
+        raise ArgumentTypeError(f"callback must be callable or None; got {callback!r}")
     g_rng = as_generator(rng)
 
     def random_policy(s, g):                                       # the first round's acting policy
@@ -127,19 +140,27 @@ def pehid_grid(env: GridWorld, *, n_rounds: int, episodes_per_round: int, K: int
     return model, np.array(steps), np.array(success)                       # step 7
 
 
-def _standing(x, g):
-    """The first round's acting policy on PointReach without its noise: zero action."""
+def standing_policy(x, g) -> np.ndarray:
+    """The first round's acting policy on PointReach without its noise: zero action, shape of ``x`` (M, 2)."""
     return np.zeros(np.shape(x))
 
 
 def pehid_reach(env: PointReach, *, n_rounds: int, episodes_per_round: int, K: int, length: int = 50,
-                sigma_start: float = 1.0, sigma_end: float = 0.1, eval_tasks=None, rng=None):
-    """PEHID on PointReach with :class:`~course_lib.hindsight.continuous.LinearHID` and Gaussian exploration."""
-    _check_rounds(n_rounds, episodes_per_round, length, K)
-    if not 0 <= sigma_end <= sigma_start:
-        raise ValueError(f"need 0 <= sigma_end <= sigma_start; got {sigma_start}, {sigma_end}")
+                sigma_start: float = 1.0, sigma_end: float = 0.1, eval_tasks=None, rng=None) -> tuple:
+    """PEHID on PointReach with :class:`~course_lib.hindsight.pchid_reach.LinearHID` and Gaussian exploration.
+
+    ``eval_tasks = (x, g)``, two arrays (M, 2) with M >= 1, if given.  Returns ``(model,
+    steps, success)`` as :func:`pehid_grid` does.
+    """
+    reach.check_reach_env(env)
+    n_rounds, episodes_per_round, length, K = _check_rounds(n_rounds, episodes_per_round, length, K)
+    sigma_start, sigma_end = _check_schedule("sigma", sigma_start, sigma_end)
+    if eval_tasks is not None:
+        if not isinstance(eval_tasks, (tuple, list)) or len(eval_tasks) != 2:
+            raise ArgumentTypeError(f"eval_tasks must be a pair (x, g) of arrays; got {type(eval_tasks).__name__}")
+        eval_tasks = reach.check_pairs(*eval_tasks, names=("eval_tasks[0]", "eval_tasks[1]"), min_pairs=1)
     g_rng = as_generator(rng)
-    model, kept, steps, success = cont.LinearHID(), [], [], []
+    model, kept, steps, success = reach.LinearHID(), [], [], []
     fitted = False
     for r, sigma in enumerate(linear_schedule(sigma_start, sigma_end, n_rounds)):
         n = episodes_per_round
@@ -150,15 +171,15 @@ def pehid_reach(env: PointReach, *, n_rounds: int, episodes_per_round: int, K: i
         for t in range(length):
             mean = model.policy(x[:, t], goal) if fitted else np.zeros((n, 2))
             u[:, t] = np.clip(mean + sigma * g_rng.standard_normal((n, 2)), -1, 1)
-            x[:, t + 1] = np.clip(x[:, t] + env.max_speed * u[:, t], -1, 1)
+            x[:, t + 1] = point_reach_step(x[:, t], u[:, t], env.max_speed)
         for k in range(1, K + 1):
             xs, gs, us = x[:, :-k].reshape(-1, 2), x[:, k:].reshape(-1, 2), u[:, : length - k + 1].reshape(-1, 2)
             # TEST against the policy that acted: the fitted model, or in the first round the standing one
-            keep = cont.k_step_test(env, model.policy if fitted else _standing, xs, gs, k)
+            keep = reach.k_step_test(env, model.policy if fitted else standing_policy, xs, gs, k)
             kept.append((xs[keep], gs[keep], us[keep]))
         model.fit(*(np.concatenate(c) for c in zip(*kept)))
         fitted = True
         steps.append((r + 1) * n * length)
         if eval_tasks is not None:
-            success.append(float(np.isfinite(cont.rollout_steps(env, model.policy, *eval_tasks, length)).mean()))
+            success.append(float(np.isfinite(reach.rollout_steps(env, model.policy, *eval_tasks, length)).mean()))
     return model, np.array(steps), np.array(success)
