@@ -1,3 +1,4 @@
+import re
 import warnings
 
 import gymnasium as gym
@@ -89,7 +90,10 @@ def test_seeded_determinism():
         obs, _ = env.reset(seed=seed)
         out = [obs]
         for t in range(50):
-            out.append(env.step(t % 2)[0])
+            obs, _, term, trunc, _ = env.step(t % 2)
+            out.append(obs)
+            if term or trunc:                     # stepping an ended episode is an error: start again
+                out.append(env.reset()[0])
         return np.array(out)
     np.testing.assert_array_equal(rollout(5), rollout(5))
     assert not np.array_equal(rollout(5), rollout(6))
@@ -97,8 +101,10 @@ def test_seeded_determinism():
 
 @pytest.mark.parametrize("kwargs, msg", [
     ({"actions": 4}, r"actions must be 2 \(thesis: \{-1, \+1\}\) or 3"),
-    ({"max_steps": -1}, "max_steps must be a positive integer"),
-    ({"render_mode": "human"}, "render_mode must be None or 'rgb_array'"),
+    ({"max_steps": -1}, "max_steps must be an integer >= 1; got -1"),
+    ({"max_steps": 2.5}, "max_steps must be an integer >= 1; got 2.5"),
+    ({"actions": True}, r"actions must be 2"),
+    ({"render_mode": "human"}, "render_mode must be one of None, 'rgb_array'"),
 ])
 def test_bad_construction(kwargs, msg):
     with pytest.raises(ValueError, match=msg):
@@ -121,3 +127,91 @@ def test_render_rgb_array():
     env.reset(seed=0)
     img = env.render()
     assert img.shape == (100, 170, 3) and img.dtype == np.uint8
+
+
+def test_stepping_after_the_end_raises_until_reset():
+    from course_lib.envs.episode import ENDED
+
+    env = MountainCar()
+    env.reset(options={"state": (0.49, 0.07)})
+    assert env.step(1)[2]                                   # terminated
+    with pytest.raises(RuntimeError, match=re.escape(ENDED)):
+        env.step(1)                                         # (it used to pay +1 again, terminated=True)
+    env.reset(options={"state": (-0.52, 0.0)})
+    for _ in range(200):
+        *_, trunc, _ = env.step(1)
+    assert trunc
+    with pytest.raises(RuntimeError, match="has ended"):
+        env.step(1)
+    env.reset(seed=1)
+    env.step(0)                                             # a reset clears it
+
+
+@pytest.mark.parametrize("options, msg", [
+    ({"state": (0.1,)}, r"state must have shape \(2,\)"),
+    ({"state": (np.nan, 0.0)}, "state must be finite"),
+    ({"state": (0.0, 0.08)}, "state must satisfy"),
+    ({"start": (0.0, 0.0)}, "options must be None or a dict with the key 'state'"),
+])
+def test_bad_reset_options(options, msg):
+    with pytest.raises(ValueError, match=msg):
+        MountainCar().reset(options=options)
+
+
+def test_bad_actions():
+    env = MountainCar()
+    env.reset(seed=0)
+    for bad in (-1, 2, 0.5, True, "1"):
+        with pytest.raises(ValueError, match="action must be an integer"):
+            env.step(bad)
+
+
+def test_batch_is_a_batch_env():
+    from gymnasium.vector import AutoresetMode
+
+    from course_lib.envs import MountainCarBatch
+    from course_lib.envs.batched import BatchEnv
+    from course_lib.envs.episode import NOT_RESET
+
+    b = MountainCarBatch(3, actions=3, rng=0)
+    assert isinstance(b, BatchEnv) and b.num_envs == b.n_envs == 3
+    assert b.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
+    assert b.action_space.shape == (3,) and b.observation_space.shape == (3, 2)
+    with pytest.raises(RuntimeError, match=re.escape(NOT_RESET)):
+        b.step(np.zeros(3, int))
+    state = np.array([[0.0, 0.01], [-0.5, 0.0], [0.3, -0.02]])
+    obs, info = b.reset(options={"state": state})
+    np.testing.assert_array_equal(obs, state) and info == {}
+    np.testing.assert_array_equal(b.reset(state=state)[0], state)      # the older spelling
+    with pytest.raises(ValueError, match="not both"):
+        b.reset(options={"state": state}, state=state)
+    with pytest.raises(ValueError, match=r"state must satisfy .* \(row 1\)"):
+        b.reset(options={"state": [[0.0, 0.0], [0.7, 0.0], [0.0, 0.0]]})
+    for kw, msg in (({"n_envs": 2.5}, "n_envs must be a positive integer"), ({"autoreset": 1}, "autoreset must be"),
+                    ({"autoreset": False, "kernel": "numba"}, "kernel must be 'numpy' when autoreset=False")):
+        with pytest.raises(ValueError, match=msg):
+            MountainCarBatch(**{"n_envs": 2, **kw})
+
+
+def test_batch_without_autoreset_runs_one_episode_per_copy():
+    from gymnasium.vector import AutoresetMode
+
+    from course_lib.envs import MountainCarBatch
+    from course_lib.envs.episode import ENDED
+
+    b = MountainCarBatch(2, autoreset=False)
+    assert b.metadata["autoreset_mode"] == AutoresetMode.DISABLED
+    assert MountainCarBatch.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP      # the class is untouched
+    b.reset(options={"state": [[0.49, 0.07], [-0.52, 0.0]]})
+    obs, r, term, trunc, info = b.step(np.array([1, 1]))
+    assert term.tolist() == [True, False] and r.tolist() == [1.0, -1.0] and info["episode_length"][0] == 1
+    held = obs[0].copy()
+    for t in range(2, 201):
+        obs, r, term, trunc, info = b.step(np.array([0, 1]))
+        np.testing.assert_array_equal(obs[0], held)                  # the ended copy holds still, unpaid
+        assert r[0] == 0.0 and not term[0] and not trunc[0]
+    assert trunc[1] and info["episode_length"][1] == 200 and b.ended.all()
+    with pytest.raises(RuntimeError, match=re.escape(ENDED)):
+        b.step(np.array([0, 0]))
+    b.reset(seed=0)
+    assert not b.ended.any()

@@ -22,17 +22,27 @@ How this differs from Gymnasium's ``MountainCar-v0`` (same physics constants):
 
 Away from the right edge the transition is identical to Gymnasium's, which
 ``tests/test_envs_mountain_car.py`` checks.
+
+Inside: :func:`mountain_car_step` (the pure step function: the one implementation of the
+physics), :func:`mountain_car_starts` (the start distribution), :class:`MountainCar` (one car,
+a :class:`gymnasium.Env`) and :class:`MountainCarBatch` (many cars, a
+:class:`~course_lib.envs.batched.BatchEnv`: the one implementation of episodes, restarts and
+the 200-step clock, which chapter 9's learners and evaluations step).  Used by chapters 1 and 9.
 """
 from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.vector import AutoresetMode
+from gymnasium.vector.utils import batch_space
 
+from .._checks import check_array, check_bool, check_choice, check_int
 from ..rng import as_generator
-from .batched import check_batch_actions
+from .batched import BatchEnv, check_batch_actions
+from .episode import ENDED, check_step
 
-__all__ = ["MountainCar", "MountainCarBatch", "mountain_car_step",
+__all__ = ["MountainCar", "MountainCarBatch", "mountain_car_step", "mountain_car_starts",
            "P_MIN", "P_MAX", "V_MAX", "THRUST", "GRAVITY", "MAX_STEPS"]
 
 P_MIN, P_MAX = -1.2, 0.5
@@ -65,6 +75,30 @@ def mountain_car_step(p, v, thrust):
     return p_next, v_next, p_raw >= P_MAX
 
 
+def mountain_car_starts(n: int, rng) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` start states: ``p ~ U[-1.2, 0.5)`` then ``v ~ U[-0.07, 0.07)``, each of shape (n,).
+
+    The positions are drawn first, then the velocities (the order every record relies on).
+    """
+    n = check_int("n", n, low=0)
+    g = as_generator(rng)
+    return g.uniform(P_MIN, P_MAX, n), g.uniform(-V_MAX, V_MAX, n)
+
+
+def _check_states(state, n: int) -> np.ndarray:
+    """Start states (n, 2) inside the box: ``-1.2 <= p < 0.5``, ``|v| <= 0.07``."""
+    state = check_array("state", state)
+    if state.shape != (n, 2):
+        raise ValueError(f"state must have shape (n_envs, 2) = {(n, 2)}; got shape {state.shape}")
+    p, v = state[:, 0], state[:, 1]
+    bad = ~((P_MIN <= p) & (p < P_MAX) & (np.abs(v) <= V_MAX))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        where = "" if n == 1 else f" (row {i})"
+        raise ValueError(f"state must satisfy -1.2 <= p < 0.5 and |v| <= 0.07; got {tuple(map(float, state[i]))}{where}")
+    return state
+
+
 class MountainCar(gym.Env):
     """Mountain car exactly as in the thesis, §6.2.1.
 
@@ -82,52 +116,54 @@ class MountainCar(gym.Env):
     (p, v)})`` starts from a given state.
 
     **Episode end.** ``terminated`` when ``p`` reaches 0.5; ``truncated`` after
-    ``max_steps`` (200) steps.
+    ``max_steps`` (200) steps.  Stepping after either raises ``RuntimeError`` until ``reset()``.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
     def __init__(self, actions: int = 2, *, max_steps: int = MAX_STEPS, render_mode=None):
-        if actions not in _THRUSTS:
+        if isinstance(actions, (bool, np.bool_)) or actions not in _THRUSTS:
             raise ValueError(f"actions must be 2 (thesis: {{-1, +1}}) or 3 (Q-learning: {{-1, 0, +1}}); got {actions!r}")
-        if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
-            raise ValueError(f"max_steps must be a positive integer; got {max_steps!r}")
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array'; got {render_mode!r}")
+        actions = int(actions)
+        self.max_steps = check_int("max_steps", max_steps, low=1)
+        check_choice("render_mode", render_mode, (None, "rgb_array"))
         self.thrusts = _THRUSTS[actions]
-        self.max_steps = int(max_steps)
         self.render_mode = render_mode
         self.action_space = spaces.Discrete(actions)
         self.observation_space = spaces.Box(np.array([P_MIN, -V_MAX]), np.array([P_MAX, V_MAX]), dtype=np.float64)
         self.state = None
         self._t = 0
+        self._ended = False
 
     def reset(self, *, seed=None, options=None):
+        """Start an episode; ``options={"state": (p, v)}`` fixes the start.  Returns ``(obs, info)``."""
         super().reset(seed=seed)
-        if options and "state" in options:
-            p, v = map(float, options["state"])
-            if not (P_MIN <= p < P_MAX and -V_MAX <= v <= V_MAX):
-                raise ValueError(f"state must satisfy -1.2 <= p < 0.5 and |v| <= 0.07; got {(p, v)}")
+        state = _state_option(options)
+        if state is not None:
+            p, v = _check_states(np.reshape(check_array("state", state, (2,)), (1, 2)), 1)[0]
         else:
             p = self.np_random.uniform(P_MIN, P_MAX)
             v = self.np_random.uniform(-V_MAX, V_MAX)
         self.state = np.array([p, v])
         self._t = 0
+        self._ended = False
         return self.state.copy(), {}
 
     def step(self, action):
-        if self.state is None:
-            raise RuntimeError("call reset() before step()")
-        if not self.action_space.contains(action):
+        """Apply thrust ``action``; returns ``(obs, reward, terminated, truncated, info)``."""
+        check_step(self.state is not None, self._ended)
+        if isinstance(action, (bool, np.bool_)) or not self.action_space.contains(action):
             raise ValueError(f"action must be an integer in [0, {self.action_space.n}); got {action!r}")
         p, v, reached = mountain_car_step(self.state[0], self.state[1], self.thrusts[int(action)])
         self.state = np.array([float(p), float(v)])
         self._t += 1
         terminated = bool(reached)
         truncated = (not terminated) and self._t >= self.max_steps
+        self._ended = terminated or truncated
         return self.state.copy(), (1.0 if terminated else -1.0), terminated, truncated, {}
 
     def render(self):
+        """An RGB image (100, 170, 3) of the hill and the car when ``render_mode="rgb_array"``, else None."""
         if self.render_mode != "rgb_array":
             return None
         img = np.full((100, 170, 3), 255, dtype=np.uint8)
@@ -141,12 +177,34 @@ class MountainCar(gym.Env):
         return img
 
 
-class MountainCarBatch:
+def _check_n_envs(n_envs) -> int:
+    """:func:`~course_lib._checks.check_int` (``>= 1``), in the words ``tests/test_envs_batched.py`` pins."""
+    try:
+        return check_int("n_envs", n_envs, low=1)
+    except ValueError as err:
+        raise type(err)(f"n_envs must be a positive integer (an integer >= 1); got {n_envs!r}") from None
+
+
+def _state_option(options):
+    """The start state(s) in ``reset``'s ``options`` (``{"state": ...}``), or None."""
+    if options is None:
+        return None
+    if not isinstance(options, dict) or not set(options) <= {"state"}:
+        raise ValueError(f"options must be None or a dict with the key 'state'; got {options!r:.80}")
+    return options.get("state")
+
+
+class MountainCarBatch(BatchEnv):
     """``n_envs`` independent thesis mountain cars stepped as one array computation.
 
-    Same dynamics, rewards and episode rules as :class:`MountainCar`; an episode that
-    ends is restarted in the same call (*same-step* auto-reset), its last observation
-    kept in ``info["final_obs"]``.
+    Same dynamics, rewards and episode rules as :class:`MountainCar`.  With ``autoreset=True``
+    (``metadata["autoreset_mode"]`` is ``SAME_STEP``) an episode that ends is restarted in
+    the same call, from :func:`mountain_car_starts` on the batch's generator, its last
+    observation kept in ``info["final_obs"]``.  With ``autoreset=False`` (``DISABLED``) a copy
+    whose episode ended holds its final state: later steps leave it unchanged, with reward 0
+    and ``terminated``/``truncated`` False (``ended`` marks it), and once every copy has ended
+    ``step`` raises ``RuntimeError`` until ``reset()`` -- one episode per copy, no random
+    number drawn after the starts.
 
     Parameters
     ----------
@@ -154,11 +212,15 @@ class MountainCarBatch:
     actions : {2, 3}
     max_steps : int
     rng : None, int or numpy.random.Generator
-    kernel : {"numba", "numpy"}
-        ``"numpy"`` steps with :func:`mountain_car_step` (the readable reference);
-        ``"numba"`` (default) with the compiled twin in ``_mountain_car_kernel`` —
-        the same arithmetic in one loop, about 4x faster at 100 cars (same results
-        to round-off, tested).
+        The starts and restarts are drawn from it (a Generator is used as is, so a learner
+        may share it with its own draws).
+    kernel : {"numba", "numpy"}, optional
+        ``"numpy"`` steps with :func:`mountain_car_step` (the readable reference, bit for bit
+        the arithmetic of the records in ``results/``); ``"numba"`` (the default with
+        auto-reset) with the compiled twin in ``_mountain_car_kernel`` -- the same
+        arithmetic in one loop, about 4x faster at 100 cars (same results to round-off,
+        tested).  ``autoreset=False`` steps with NumPy.
+    autoreset : bool
 
     Attributes
     ----------
@@ -166,56 +228,73 @@ class MountainCarBatch:
         Current state of each copy.
     t : ndarray of int, shape (n_envs,)
         Steps taken in the current episode.
+    ended : ndarray of bool, shape (n_envs,)
+        Copies whose episode has ended (always False with auto-reset).
 
     ==================  ==============  =================================================
     ``step`` returns    shape           meaning
     ==================  ==============  =================================================
     ``obs``             (n_envs, 2)     ``(p, v)`` after auto-reset
-    ``reward``          (n_envs,)       -1, or +1 on reaching the goal
-    ``terminated``      (n_envs,)       reached ``p = 0.5``
-    ``truncated``       (n_envs,)       hit ``max_steps``
+    ``reward``          (n_envs,)       -1, or +1 on reaching the goal (0 once ended)
+    ``terminated``      (n_envs,)       reached ``p = 0.5`` on this step
+    ``truncated``       (n_envs,)       hit ``max_steps`` on this step
     ``info``            dict            ``final_obs`` (n_envs, 2), ``episode_length`` (n_envs,)
     ==================  ==============  =================================================
     """
 
+    metadata = {"autoreset_mode": AutoresetMode.SAME_STEP}
+
     def __init__(self, n_envs: int, actions: int = 2, *, max_steps: int = MAX_STEPS, rng=None,
-                 kernel: str = "numba"):
-        if isinstance(n_envs, bool) or not isinstance(n_envs, (int, np.integer)) or n_envs < 1:
-            raise ValueError(f"n_envs must be a positive integer; got {n_envs!r}")
-        if kernel not in ("numba", "numpy"):
-            raise ValueError(f"kernel must be 'numba' or 'numpy'; got {kernel!r}")
-        self.kernel = kernel
+                 kernel: str | None = None, autoreset: bool = True):
+        self.num_envs = _check_n_envs(n_envs)
+        self.autoreset = check_bool("autoreset", autoreset)
+        if kernel is None:
+            kernel = "numba" if self.autoreset else "numpy"
+        self.kernel = check_choice("kernel", kernel, ("numba", "numpy"))
+        if kernel == "numba" and not self.autoreset:
+            raise ValueError("kernel must be 'numpy' when autoreset=False; got 'numba'")
+        if not self.autoreset:
+            self.metadata = {**type(self).metadata, "autoreset_mode": AutoresetMode.DISABLED}
         self.single = MountainCar(actions, max_steps=max_steps)  # validates actions/max_steps
-        self.n_envs, self.thrusts, self.max_steps = int(n_envs), self.single.thrusts, self.single.max_steps
+        self.thrusts, self.max_steps = self.single.thrusts, self.single.max_steps
         self.single_observation_space = self.single.observation_space
         self.single_action_space = self.single.action_space
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.rng = as_generator(rng)
         self.p = self.v = None
-        self.t = np.zeros(self.n_envs, dtype=np.int64)
+        self.t = np.zeros(self.num_envs, dtype=np.int64)
+        self.ended = np.zeros(self.num_envs, dtype=bool)
 
-    def _sample_starts(self, n):
-        return self.rng.uniform(P_MIN, P_MAX, n), self.rng.uniform(-V_MAX, V_MAX, n)
+    def reset(self, *, seed=None, options=None, state=None):
+        """Start all copies; ``options={"state": (n_envs, 2)}`` fixes the starts.  Returns ``(obs, info)``.
 
-    def reset(self, *, seed=None, state=None):
-        """Start all copies; ``state`` (n_envs, 2) fixes the starts.  Returns ``(obs, info)``."""
+        ``seed`` (None, int or Generator) replaces the batch's generator.  ``state=`` is the
+        older spelling of ``options={"state": ...}``, kept for callers not yet moved.
+        """
         if seed is not None:
             self.rng = as_generator(seed)
+        given = _state_option(options)
+        if state is not None and given is not None:
+            raise ValueError("give the start states once: options={'state': ...} or state=, not both")
+        state = given if given is not None else state
         if state is not None:
-            state = np.asarray(state, dtype=float)
-            if state.shape != (self.n_envs, 2):
-                raise ValueError(f"state must have shape (n_envs, 2) = {(self.n_envs, 2)}; got {state.shape}")
+            state = _check_states(state, self.num_envs)
             self.p, self.v = state[:, 0].copy(), state[:, 1].copy()
         else:
-            self.p, self.v = self._sample_starts(self.n_envs)
+            self.p, self.v = mountain_car_starts(self.num_envs, self.rng)
         self.t[:] = 0
+        self.ended[:] = False
         return np.stack([self.p, self.v], axis=1), {}
 
     def step(self, actions):
-        if self.p is None:
-            raise RuntimeError("call reset() before step()")
+        """Step every copy; returns ``(obs, reward, terminated, truncated, info)`` (table above)."""
+        self._require_reset(self.p is not None)
         if self.kernel == "numba":
             return self._step_compiled(actions)
-        actions = check_batch_actions(actions, self.n_envs, len(self.thrusts))
+        actions = check_batch_actions(actions, self.num_envs, len(self.thrusts))
+        if not self.autoreset:
+            return self._step_held(actions)
         self.p, self.v, terminated = mountain_car_step(self.p, self.v, self.thrusts[actions])
         self.t += 1
         truncated = ~terminated & (self.t >= self.max_steps)
@@ -224,28 +303,45 @@ class MountainCarBatch:
         info = {"final_obs": final_obs, "episode_length": np.where(terminated | truncated, self.t, 0)}
         done = terminated | truncated
         if done.any():
-            self.p[done], self.v[done] = self._sample_starts(int(done.sum()))
+            self.p[done], self.v[done] = mountain_car_starts(int(done.sum()), self.rng)
             self.t[done] = 0
         return np.stack([self.p, self.v], axis=1), reward, terminated, truncated, info
+
+    def _step_held(self, actions):
+        """The ``autoreset=False`` step: ended copies hold still."""
+        if self.ended.all():
+            raise RuntimeError(ENDED)
+        live = ~self.ended
+        p2, v2, reached = mountain_car_step(self.p, self.v, self.thrusts[actions])
+        self.p, self.v = np.where(live, p2, self.p), np.where(live, v2, self.v)
+        self.t += live
+        terminated = live & reached
+        truncated = live & ~reached & (self.t >= self.max_steps)
+        done = terminated | truncated
+        self.ended |= done
+        reward = np.where(terminated, 1.0, np.where(live, -1.0, 0.0))
+        obs = np.stack([self.p, self.v], axis=1)
+        info = {"final_obs": obs.copy(), "episode_length": np.where(done, self.t, 0)}
+        return obs, reward, terminated, truncated, info
 
     def _step_compiled(self, actions):
         from ._mountain_car_kernel import step_kernel
 
         a = np.asarray(actions)
-        if a.shape != (self.n_envs,) or a.dtype.kind not in "iu":
-            check_batch_actions(a, self.n_envs, len(self.thrusts))            # raises, with the standard message
-        n = self.n_envs
+        if a.shape != (self.num_envs,) or a.dtype.kind not in "iu":
+            check_batch_actions(a, self.num_envs, len(self.thrusts))          # raises, with the standard message
+        n = self.num_envs
         obs, reward, lengths = np.empty((n, 2)), np.empty(n), np.empty(n, dtype=np.int64)
         terminated, truncated = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
         n_done = step_kernel(self.p, self.v, self.t, a, self.thrusts, self.max_steps, obs, reward, terminated,
                              truncated, lengths)
         if n_done < 0:
-            check_batch_actions(a, self.n_envs, len(self.thrusts))            # raises: an action out of range
+            check_batch_actions(a, self.num_envs, len(self.thrusts))          # raises: an action out of range
         info = {"final_obs": obs, "episode_length": lengths}
         obs = obs.copy()
         if n_done:
             done = np.flatnonzero(lengths)                                    # the same copies, in the same order
-            p0, v0 = self._sample_starts(n_done)
+            p0, v0 = mountain_car_starts(n_done, self.rng)
             self.p[done], self.v[done], self.t[done] = p0, v0, 0
             obs[done, 0], obs[done, 1] = p0, v0
         return obs, reward, terminated, truncated, info
