@@ -19,14 +19,14 @@ name        shape              meaning
 ``W2``      (n_out, n_hidden)  output weights (``b2``: (n_out,))
 ==========  =================  =====================================
 
-:class:`Adam` is the optimiser PPO uses {cite}`kingma2015`.
+:class:`Adam` is the optimiser PPO uses {cite}`kingma2015`.  Both are used by chapter 12
+(:mod:`course_lib.ppo`) and checked against finite differences in ``tests/test_nn_ppo.py``.
 """
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
+from ._checks import ArgumentTypeError, check_array, check_int, check_real
 from .rng import as_generator
 
 __all__ = ["MLP", "Adam"]
@@ -42,9 +42,9 @@ class MLP:
     names = ("W1", "b1", "W2", "b2")
 
     def __init__(self, n_in: int, n_hidden: int, n_out: int, *, out_scale: float = 1.0, rng=None):
-        for name, v in (("n_in", n_in), ("n_hidden", n_hidden), ("n_out", n_out)):
-            if isinstance(v, bool) or not isinstance(v, numbers.Integral) or v < 1:
-                raise ValueError(f"{name} must be a positive integer; got {v!r}")
+        n_in, n_hidden, n_out = (check_int(k, v) for k, v in (("n_in", n_in), ("n_hidden", n_hidden),
+                                                                ("n_out", n_out)))
+        out_scale = check_real("out_scale", out_scale, low=0)
         g = as_generator(rng)
         self.params = {
             "W1": g.standard_normal((n_hidden, n_in)) / np.sqrt(n_in),
@@ -57,15 +57,29 @@ class MLP:
     def n_in(self) -> int:
         return self.params["W1"].shape[1]
 
-    def _check(self, x):
-        x = np.asarray(x, dtype=float)
-        if x.ndim != 2 or x.shape[1] != self.n_in:
-            raise ValueError(f"inputs must have shape (N, {self.n_in}); got {x.shape}")
+    @property
+    def n_hidden(self) -> int:
+        return self.params["W1"].shape[0]
+
+    @property
+    def n_out(self) -> int:
+        return self.params["W2"].shape[0]
+
+    @property
+    def n_params(self) -> int:
+        return sum(self.params[k].size for k in self.names)
+
+    def check_inputs(self, x, name: str = "x", width: int | None = None) -> np.ndarray:
+        """A finite float batch of shape (N, width) (default: (N, n_in)), or a ValueError naming it."""
+        width = self.n_in if width is None else width
+        x = check_array(name, x)
+        if x.ndim != 2 or x.shape[1] != width:
+            raise ValueError(f"{name} must have shape (N, {width}); got shape {x.shape}")
         return x
 
     def forward(self, x):
         """Outputs ``y`` (N, n_out) and hidden activations ``h`` (N, n_hidden), kept for :meth:`backward`."""
-        x = self._check(x)
+        x = self.check_inputs(x)
         h = np.tanh(x @ self.params["W1"].T + self.params["b1"])
         return h @ self.params["W2"].T + self.params["b2"], h
 
@@ -73,34 +87,57 @@ class MLP:
         return self.forward(x)[0]
 
     def backward(self, x, h, dy) -> dict:
-        """Gradients of a loss with ``dL/dy = dy`` (N, n_out), summed over the batch."""
-        x = self._check(x)
+        """Gradients of a loss with ``dL/dy = dy`` (N, n_out), summed over the batch.
+
+        ``x`` (N, n_in) and ``h`` (N, n_hidden) are the inputs and hidden activations of the
+        :meth:`forward` call whose outputs ``dy`` differentiates.
+        """
+        x = self.check_inputs(x)
+        h, dy = self.check_inputs(h, "h", self.n_hidden), self.check_inputs(dy, "dy", self.n_out)
+        if not len(x) == len(h) == len(dy):
+            raise ValueError(f"x, h and dy must have the same batch size N; got {len(x)}, {len(h)} and {len(dy)}")
         dh = (dy @ self.params["W2"]) * (1.0 - h ** 2)
         return {"W1": dh.T @ x, "b1": dh.sum(axis=0), "W2": dy.T @ h, "b2": dy.sum(axis=0)}
 
     def flat(self) -> np.ndarray:
+        """All parameters as one vector, shape (n_params,), in the order of :attr:`names`."""
         return np.concatenate([self.params[k].ravel() for k in self.names])
 
     def set_flat(self, vector) -> None:
-        vector, i = np.asarray(vector, dtype=float), 0
+        """Set all parameters from a vector of shape (n_params,) (the inverse of :meth:`flat`)."""
+        vector, i = check_array("vector", vector, shape=(self.n_params,)), 0
         for k in self.names:
             n = self.params[k].size
             self.params[k] = vector[i:i + n].reshape(self.params[k].shape).copy()
             i += n
-        if i != len(vector):
-            raise ValueError(f"expected {i} parameters; got {len(vector)}")
 
 
 class Adam:
-    """Adam ascent/descent on a dict of arrays: ``step(params, grads)`` moves *against* ``grads``."""
+    """Adam ascent/descent on a dict of arrays: ``step(params, grads)`` moves *against* ``grads``.
+
+    ``lr > 0``, ``beta1`` and ``beta2`` in [0, 1) (at 1 the bias correction divides by 0),
+    ``eps > 0``.
+    """
 
     def __init__(self, lr: float = 3e-4, beta1: float = 0.9, beta2: float = 0.999, eps: float = 1e-8):
-        if not lr > 0:
-            raise ValueError(f"lr must be positive; got {lr}")
-        self.lr, self.beta1, self.beta2, self.eps = lr, beta1, beta2, eps
+        self.lr = check_real("lr", lr, low=0, low_open=True)
+        self.beta1 = check_real("beta1", beta1, low=0, high=1, high_open=True)
+        self.beta2 = check_real("beta2", beta2, low=0, high=1, high_open=True)
+        self.eps = check_real("eps", eps, low=0, low_open=True)
         self.m, self.v, self.t = {}, {}, 0
 
     def step(self, params: dict, grads: dict) -> None:
+        """One Adam step on ``params`` in place: ``params[k] -= lr * m_hat / (sqrt(v_hat) + eps)``.
+
+        ``grads`` maps some of ``params``' keys to finite arrays of the same shapes.
+        """
+        if not isinstance(params, dict) or not isinstance(grads, dict):
+            raise ArgumentTypeError(f"params and grads must be dicts of arrays; got {type(params).__name__} "
+                                    f"and {type(grads).__name__}")
+        for k in grads:
+            if k not in params:
+                raise ValueError(f"grads must have keys of params {sorted(params)}; got key {k!r}")
+        grads = {k: check_array(f"grads[{k!r}]", g, shape=np.shape(params[k])) for k, g in grads.items()}
         self.t += 1
         for k, g in grads.items():
             m = self.m[k] = self.beta1 * self.m.get(k, 0.0) + (1 - self.beta1) * g

@@ -74,3 +74,91 @@ def test_truncation_and_bad_inputs():
         PointRoutes(max_steps=0)
     with pytest.raises(RuntimeError, match="reset"):
         PointRoutes().step(np.zeros(2))
+
+
+def test_stepping_after_the_episode_ended_raises_until_reset():
+    from course_lib.envs.episode import ENDED
+    env = PointRoutes(max_steps=200)
+    env.reset(seed=0)
+    env._x = GOAL + np.array([0.0, -0.25])                  # one step below the goal
+    _, r, terminated, truncated, _ = env.step(np.array([0.0, 1.0]))
+    assert terminated and not truncated and r > 1.0
+    with pytest.raises(RuntimeError, match="episode has ended") as err:
+        env.step(np.zeros(2))                              # no second goal reward
+    assert str(err.value) == ENDED
+    env.reset(seed=1)
+    env.step(np.zeros(2))                                  # a new episode steps again
+    env = PointRoutes(max_steps=1)
+    env.reset(seed=0)
+    assert env.step(np.zeros(2))[3]
+    with pytest.raises(RuntimeError, match="episode has ended"):
+        env.step(np.zeros(2))
+
+
+def test_batch_follows_the_pure_step_and_freezes_ended_copies():
+    from course_lib.envs import PointRoutesBatch
+    from course_lib.envs.batched import BatchEnv
+    from course_lib.envs.point_routes import START
+    from gymnasium.vector import AutoresetMode
+    batch = PointRoutesBatch(3, max_steps=4)
+    assert isinstance(batch, BatchEnv) and batch.num_envs == 3
+    assert batch.metadata["autoreset_mode"] == AutoresetMode.DISABLED
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before step\(\)"):
+        batch.step(np.zeros((3, 2)))
+    g, g_copy = np.random.default_rng(5), np.random.default_rng(5)
+    obs, info = batch.reset(seed=g)                          # a Generator is used as is
+    np.testing.assert_array_equal(obs, START + g_copy.uniform(-0.05, 0.05, (3, 2)))
+    assert g.random() == g_copy.random()
+    def towards_goal(x):                                    # right of the disc first, then up to the goal
+        u = np.where((x[:, :1] < 0.7) & (x[:, 1:] < 0.3), [[1.0, 0.3]], GOAL - x)
+        return u / np.maximum(np.abs(u).max(axis=1, keepdims=True), 1e-12)
+    ended_at = None
+    for t in range(4):
+        x0 = batch.x.copy()
+        u = np.vstack([towards_goal(x0[:1]), np.zeros((2, 2))]) if t == 0 else np.zeros((3, 2))
+        x, r, term, trunc, _ = batch.step(u)
+        ex, er, earr = point_routes_step(x0, u)             # a running copy follows the pure step
+        np.testing.assert_allclose(x[1:], ex[1:])
+        np.testing.assert_allclose(r[1:], er[1:])
+    assert trunc.tolist() == [True, True, True]             # truncated at max_steps = 4
+    batch = PointRoutesBatch(2, rng=0)
+    batch.reset()
+    for t in range(60):
+        x0 = batch.x.copy()
+        u = towards_goal(x0)
+        x, r, term, trunc, _ = batch.step(u)
+        if ended_at is None:
+            ex, er, earr = point_routes_step(x0, u)
+            np.testing.assert_allclose(x, ex)
+            np.testing.assert_allclose(r, er)
+            if term.any():
+                assert term.all() and r.min() > 1.0          # same start region, same route: both arrive
+                ended_at, x_end = t, x.copy()
+        else:                                               # ended copies stay ended: same obs, no reward, no flags
+            np.testing.assert_array_equal(x, x_end)
+            assert (r == 0).all() and not term.any() and not trunc.any()
+    assert ended_at is not None and ended_at < 50
+
+
+def test_bad_inputs_of_the_step_and_the_batch():
+    from course_lib.envs import PointRoutesBatch
+    with pytest.raises(ValueError, match="x and u must both have shape"):
+        point_routes_step(np.zeros((2, 2)), np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="x must be finite"):
+        point_routes_step([[np.nan, 0.0]], [[0.0, 0.0]])
+    with pytest.raises(ValueError, match="goal_radius"):
+        point_routes_step([[0.0, -1.0]], [[0.0, 0.0]], goal_radius=0.0)
+    with pytest.raises(ValueError, match="radius"):
+        geodesic_distance([0.0, -1.0], radius=1.0)
+    with pytest.raises(ValueError, match=r"shape \(\.\.\., 2\)"):
+        geodesic_distance([0.0, -1.0, 0.0])
+    with pytest.raises(ValueError, match="n_envs"):
+        PointRoutesBatch(0)
+    with pytest.raises(TypeError, match="n_envs"):
+        PointRoutesBatch(2.5)
+    batch = PointRoutesBatch(2)
+    batch.reset(seed=0)
+    with pytest.raises(ValueError, match=r"actions must have shape \(2, 2\)"):
+        batch.step(np.zeros(2))
+    with pytest.raises(ValueError, match="options"):
+        batch.reset(options={"reset_mask": np.ones(2, bool)})

@@ -2,9 +2,9 @@ import numpy as np
 import pytest
 
 from course_lib import ppo
+from course_lib.envs import GymVectorBatch, PointRoutesBatch
 from course_lib.gradcheck import numerical_gradient as numerical_grad
 from course_lib.nn import MLP, Adam
-
 
 
 
@@ -99,7 +99,7 @@ def test_ppo_learns_point_routes_and_is_reproducible():
 
 def test_ipd_episodes_end_where_the_constraint_fails():
     ref = ppo.train_ppo(30, rng=6).policy
-    ro = ppo.collect(ref, ppo.PointRoutesBatch(8), 30, np.random.default_rng(0), references=[ref], r0=0.5)
+    ro = ppo.collect(ref, PointRoutesBatch(8), 30, np.random.default_rng(0), references=[ref], r0=0.5)
     assert np.all(ro.ended[0]) and not ro.alive[1:].any()             # the reference itself is never unique
 
 
@@ -112,16 +112,16 @@ def test_bad_inputs():
         ppo.train_ppo(0)
     with pytest.raises(ValueError, match=r"shape \(N, 3\)"):
         MLP(3, 4, 1)(np.zeros((2, 2)))
-    with pytest.raises(ValueError, match="positive integer"):
+    with pytest.raises(ValueError, match="n_in must be an integer >= 1"):
         MLP(0, 4, 1)
     with pytest.raises(ValueError, match="lr"):
         Adam(lr=0.0)
 
 
-class NaNRewards(ppo.PointRoutesBatch):
+class NaNRewards(PointRoutesBatch):
     def step(self, a):
-        x, r, arrived = super().step(a)
-        return x, r * np.nan, arrived
+        x, r, terminated, truncated, info = super().step(a)
+        return x, r * np.nan, terminated, truncated, info
 
 
 def test_divergence_is_reported():
@@ -131,24 +131,8 @@ def test_divergence_is_reported():
 
 def test_gym_vector_batch_runs_the_same_ppo():
     # the full-scale path (MuJoCo) goes through GymVectorBatch; Pendulum-v1 needs no extra package
-    env = ppo.GymVectorBatch("Pendulum-v1", 2)
+    env = GymVectorBatch("Pendulum-v1", 2)
     res = ppo.train_ppo(2, batch_env=env, max_steps=20, minibatch=20, epochs=1, rng=0)
     assert res.policy.net.n_in == 3 and res.returns.shape == (2,)
     ro = ppo.collect(res.policy, env, 5, np.random.default_rng(0))
     assert ro.obs.shape == (5, 2, 3) and ro.act.shape == (5, 2, 1)
-
-
-def test_experiment_command_reports_a_missing_environment(capsys):
-    from course_lib.social_experiment import main
-    assert main(["--env", "NoSuchEnv-v0"]) == 2
-    assert "cannot make 'NoSuchEnv-v0'" in capsys.readouterr().err
-
-
-def test_experiment_is_reproducible_and_normalised():
-    from course_lib.social_experiment import uniqueness_experiment
-    methods = (("PPO", "ppo", {}), ("IPD", "ipd", {"r0": 0.5}))
-    a = uniqueness_experiment(n_seeds=2, n_iters=3, methods=methods, rng=1)
-    b = uniqueness_experiment(n_seeds=2, n_iters=3, methods=methods, rng=1)
-    np.testing.assert_array_equal(a["performance"], b["performance"])
-    np.testing.assert_array_equal(a["uniqueness"], b["uniqueness"])
-    assert a["relative_uniqueness"][0].mean() == pytest.approx(1.0)

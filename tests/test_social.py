@@ -98,25 +98,3 @@ def test_ascend_uses_active_tol():
             assert abs(toy.g(path[-100:]).mean() - tol) < 0.05, (method, tol)
     with pytest.raises(ValueError, match="active_tol"):
         so.ascend(toy, "tnb", [0.0, 0.0], active_tol="0.1")
-
-
-def test_trajectory_uniqueness_is_theorem_43s_estimator_not_the_pooled_ratio():
-    from course_lib.social_experiment import trajectory_uniqueness
-    rng = np.random.default_rng(4)
-    # fixed-length episodes: the per-trajectory mean and the pooled mean coincide
-    r = rng.uniform(size=(7, 50))
-    np.testing.assert_allclose(trajectory_uniqueness(r, np.ones((7, 50), bool)).mean(), r.mean())
-    # lengths 1 (distance 1) or 2 (distances 0, 0) with probability 1/2 each:
-    # E[per-trajectory mean] = 1/2, while the pooled ratio tends to (1/2) / (3/2) = 1/3
-    n = 20_000
-    short = rng.random(n) < 0.5
-    r = np.vstack([np.where(short, 1.0, 0.0), np.zeros(n)])
-    alive = np.vstack([np.ones(n, bool), ~short])
-    u = trajectory_uniqueness(r, alive)
-    assert abs(u.mean() - 0.5) < 4 * u.std(ddof=1) / np.sqrt(n)
-    pooled = r[alive].mean()
-    assert abs(pooled - 1 / 3) < 0.02 and abs(pooled - 0.5) > 0.1
-    with pytest.raises(ValueError, match="at least one step"):
-        trajectory_uniqueness(np.zeros((2, 1)), np.zeros((2, 1), bool))
-    with pytest.raises(ValueError, match=r"\(T, N\)"):
-        trajectory_uniqueness(np.zeros(3), np.ones(3, bool))

@@ -21,21 +21,30 @@ Relative uniqueness divides by the mean uniqueness of the PPO policies, as the t
 
 Full scale (not run in CI; needs ``pip install "gymnasium[mujoco]"``)::
 
-    python -m course_lib.social_experiment --env Hopper-v5 --iters 500 --seeds 5 --refs 5 --steps 1000
+    python -m course_lib.experiments.social --env Hopper-v5 --iters 500 --seeds 5 --refs 5 --steps 1000
 
-runs the same code on a MuJoCo task through :class:`course_lib.ppo.GymVectorBatch`, with a
+runs the same code on a MuJoCo task through :class:`course_lib.envs.gym_vector.GymVectorBatch`, with a
 ``tqdm`` progress bar, and writes ``social_<env>.npz``.  (This PPO has no observation
 normalisation or learning-rate schedule; expect weaker returns than tuned baselines.)
+
+Chapter 12 runs :func:`uniqueness_experiment` at the default scale and uses
+:func:`trajectory_uniqueness`; tested in ``tests/test_experiments_social.py``.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 
 import numpy as np
 
-from .ppo import PointRoutesBatch, collect, intrinsic_reward, train_ppo
-from .rng import spawn_seeds
+from .._checks import ArgumentTypeError, check_array, check_bool, check_choice, check_int, check_real
+from ..envs.gym_vector import GymVectorBatch
+from ..envs.point_routes import PointRoutesBatch
+from ..ppo import GaussianPolicy, PPOConfig, collect, intrinsic_reward, train_ppo
+from ..ppo.config import METHODS
+from ..ppo.policy import check_references
+from ..rng import spawn_seeds
 
 __all__ = ["DEFAULT_METHODS", "trajectory_uniqueness", "evaluate", "uniqueness_experiment", "main"]
 
@@ -56,7 +65,7 @@ def trajectory_uniqueness(r_int, alive) -> np.ndarray:
     alive : ndarray (T, N) of bool
         Whether episode ``i`` was still running at step ``t`` (True at ``t = 0``).
     """
-    r_int, alive = np.asarray(r_int, dtype=float), np.asarray(alive)
+    r_int, alive = check_array("r_int", r_int), np.asarray(alive)
     if r_int.ndim != 2 or r_int.shape != alive.shape or alive.dtype != bool:
         raise ValueError(f"r_int and alive must be (T, N) arrays, alive boolean; got shapes {r_int.shape}, "
                          f"{alive.shape} and dtype {alive.dtype}")
@@ -74,8 +83,11 @@ def evaluate(policy, references, batch_env, max_steps: int, rng, metric_std: flo
     (Theorem 4.3); ``"pooled"`` averages the distance over all visited states of all
     episodes together (a ratio estimator; see the module docstring).
     """
-    if estimator not in ("trajectory", "pooled"):
-        raise ValueError(f"estimator must be 'trajectory' or 'pooled'; got {estimator!r}")
+    check_choice("estimator", estimator, ("trajectory", "pooled"))
+    if not isinstance(policy, GaussianPolicy):
+        raise ArgumentTypeError(f"policy must be a GaussianPolicy; got {type(policy).__name__}")
+    references = check_references(references, policy.n_obs, policy.n_act)
+    metric_std = check_real("metric_std", metric_std, low=0, low_open=True)
     ro = collect(policy, batch_env, max_steps, rng)
     r_int = intrinsic_reward(policy, references, ro.obs.reshape(-1, ro.obs.shape[-1]), metric_std)
     r_int = r_int.reshape(ro.alive.shape)
@@ -91,16 +103,27 @@ def uniqueness_experiment(*, n_refs: int = 1, n_seeds: int = 4, n_iters: int = 8
                           n_envs: int = 32, ppo_kw=None):
     """Run the comparison; returns a dict of arrays (methods x seeds) and the policies.
 
-    Each PPO iteration collects ``n_envs`` episodes.  ``ppo_kw`` (a dict, e.g. ``{"epochs": 4, "minibatch": 480}``) is passed to every
-    :func:`~course_lib.ppo.train_ppo` call, references included.
+    Each PPO iteration collects ``n_envs`` episodes.  ``ppo_kw`` (a dict of
+    :class:`~course_lib.ppo.PPOConfig` fields, e.g. ``{"epochs": 4, "minibatch": 480}``) is
+    passed to every :func:`~course_lib.ppo.train_ppo` call, references included.
 
+    ``methods`` is a sequence of ``(label, method, settings)``; the first is the baseline
+    that relative uniqueness divides by (PPO in :data:`DEFAULT_METHODS`).
     ``make_env(n)`` builds a batched environment of ``n`` copies (default
-    :class:`~course_lib.ppo.PointRoutesBatch`).  Seeds: references and every (method, seed)
-    get their own stream from ``SeedSequence.spawn``; method ``m`` and seed ``i`` share
-    the stream of seed ``i`` so that methods are compared on equal footing.
+    :class:`~course_lib.envs.point_routes.PointRoutesBatch`).  Seeds: references and every
+    (method, seed) get their own stream from ``SeedSequence.spawn``; method ``m`` and seed
+    ``i`` share the stream of seed ``i`` so that methods are compared on equal footing.
     """
+    n_refs, n_seeds, n_iters = (check_int(k, v) for k, v in (("n_refs", n_refs), ("n_seeds", n_seeds),
+                                                             ("n_iters", n_iters)))
+    max_steps, n_eval, n_envs = (check_int(k, v) for k, v in (("max_steps", max_steps), ("n_eval", n_eval),
+                                                              ("n_envs", n_envs)))
+    methods = _check_methods(methods)
+    progress = check_bool("progress", progress)
+    if make_env is not None and not callable(make_env):
+        raise ArgumentTypeError(f"make_env must be a callable n -> BatchEnv; got {make_env!r}")
     make_env = make_env or PointRoutesBatch
-    ppo_kw = dict(ppo_kw or {})
+    ppo_kw = _check_settings("ppo_kw", ppo_kw or {})
     seeds = spawn_seeds(rng, n_refs + n_seeds + 1)
     bar = None
     if progress:
@@ -121,8 +144,38 @@ def uniqueness_experiment(*, n_refs: int = 1, n_seeds: int = 4, n_iters: int = 8
             perf[m, i], uniq[m, i] = evaluate(res.policy, refs, make_env(n_eval), max_steps, eval_rng)
     if bar is not None:
         bar.close()
+    if not uniq[0].mean() > 0:
+        raise ValueError(f"relative uniqueness divides by the mean uniqueness of {methods[0][0]}, which is 0; "
+                         "put a baseline that differs from the references first in methods")
     return {"labels": [lab for lab, _, _ in methods], "performance": perf, "uniqueness": uniq,
             "relative_uniqueness": uniq / uniq[0].mean(), "references": refs, "policies": policies}
+
+
+def _check_settings(name: str, kw) -> dict:
+    """A dict of :class:`~course_lib.ppo.PPOConfig` fields (settings for :func:`train_ppo`)."""
+    if not isinstance(kw, dict):
+        raise ArgumentTypeError(f"{name} must be a dict of PPOConfig fields; got {kw!r}")
+    fields = {f.name for f in dataclasses.fields(PPOConfig)}
+    unknown = sorted(set(kw) - fields)
+    if unknown:
+        raise ValueError(f"{name} must hold PPOConfig fields {sorted(fields)}; got unknown key(s) {unknown}")
+    return dict(kw)
+
+
+def _check_methods(methods) -> tuple:
+    """``methods`` as a non-empty tuple of ``(label, method, settings)``."""
+    try:
+        methods = tuple(tuple(m) for m in methods)
+    except TypeError:
+        raise ArgumentTypeError(f"methods must be a sequence of (label, method, settings); got {methods!r}") from None
+    if not methods:
+        raise ValueError("methods must hold at least one (label, method, settings) triple; got none")
+    for i, m in enumerate(methods):
+        if len(m) != 3 or not isinstance(m[0], str):
+            raise ValueError(f"methods[{i}] must be a (label, method, settings) triple; got {m!r}")
+        check_choice(f"methods[{i}] method", m[1], METHODS)
+        _check_settings(f"methods[{i}] settings", m[2])
+    return methods
 
 
 def main(argv=None) -> int:
@@ -137,7 +190,6 @@ def main(argv=None) -> int:
     if args.env == "PointRoutes":
         make_env = PointRoutesBatch
     else:
-        from .ppo import GymVectorBatch
         try:
             make_env = lambda n: GymVectorBatch(args.env, min(n, 8))          # noqa: E731
             make_env(1)
