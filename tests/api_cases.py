@@ -65,13 +65,11 @@ def get(name, *modules):
 
 
 def mdp():
-    from course_lib.testbeds import chain_mdp
-    return chain_mdp(3)
+    return get("chain_mdp", "course_lib.testbeds", "course_lib.pg.lab")(3)
 
 
 def corridor():
-    from course_lib.testbeds import corridor_mdp
-    return corridor_mdp(4)
+    return get("corridor_mdp", "course_lib.testbeds", "course_lib.pg.lab")(4)
 
 
 def pol():
@@ -587,9 +585,6 @@ c("npga.SoftmaxNetwork.olpomdp_step", lambda: dict(z=snet().zeros_like(), grad=s
                                                    reward=np.array([1.0, 0.0]), alpha=0.1, beta=0.9), obj=snet,
   kinds={"z": "object", "grad": "object"})
 c("npga.SoftmaxNetwork.check_finite", lambda: dict(step=3), obj=snet, low={"step": 0})
-c("npga.sample_from_uniforms", lambda: dict(probs=np.array([[0.2, 0.8], [0.5, 0.5]]), uniforms=np.array([0.1, 0.9])),
-  dist=("probs",), ranges={"uniforms": (0, 1, False, True)})
-
 # --- course_lib.ou -----------------------------------------------------------------------------
 
 OU = dict(s0=1.0, g=0.0, eps=1.0, sigma=0.5)
@@ -788,7 +783,6 @@ def pend():
 c("balance.Pendulum", lambda: dict(g=9.81, length=1.0, mass=1.0, damping=0.1, u_max=4.0, dt=0.05, fail_angle=0.8),
   ranges={k: (0, None, True, False) for k in ("g", "length", "mass", "u_max", "fail_angle")} |
   {"damping": (0, None, False, False)})
-c("balance.Pendulum.reset", lambda: dict(n=2, rng=0), obj=pend)
 c("balance.Pendulum.step", lambda: dict(s=np.array([[0.1, 0.0], [-0.1, 0.2]]), u=np.array([0.5, -0.5])), obj=pend)
 c("balance.rbf_features", lambda: dict(s=np.array([[0.1, 0.0], [-0.1, 0.2]])))
 c("balance.balance_actor_critic", lambda: dict(n_episodes=2, n_runs=2, max_steps=5, sigma=1.0, alpha_p=2.0,
@@ -931,3 +925,69 @@ ENVS = {
     "URISBatch": (lambda: uris_batch(), lambda: np.array([0, 1]), True),
     "PointRoutesBatch": (lambda: prb(), lambda: np.zeros((2, 2)), True),
 }
+
+# --- added while issue 18/19 landed (helpers made public by the validation work) ------------------
+
+c("mountain_car.mountain_car_starts", lambda: dict(n=2, rng=0))
+c("experiments.uris.check_episode_args", uris_episode_args, kinds={"z": "object"})
+c("experiments.uris.setting_seed", lambda: dict(seed=0, alpha=1e-5, beta=0.99, alphas=(1e-6, 1e-5), betas=(0.99,)),
+  low={"seed": 0}, kinds={"alphas": "skip", "betas": "skip"})
+c("experiments.uris.initial_network", lambda: dict(n_runs=2, rng=0, init_scale=0.1),
+  ranges={"init_scale": (0, None, False, False)})
+c("experiments.uris.turn_drive_brake", lambda: dict(obs=uris_batch_reset().observation(), vel=np.zeros((2, 3)),
+                                                    k=1.5), ranges={"k": (0, None, True, False)})
+c("experiments.uris.policy_statistics", lambda: dict(params=uris_net().params, batch=uris_batch_reset(), rng=0,
+                                                     n_steps=3), kinds={"params": "object"})
+c("experiments.uris.near_target_setup", lambda: dict(seed=0, n_runs=2, variant="random", init_scale=1.0),
+  low={"seed": 0}, ranges={"init_scale": (0, None, False, False)})
+c("her.check_rates", lambda: dict(epsilon=0.2, alpha=0.5, gamma=0.95))
+c("her_reach.q_values", lambda: dict(w=reach_w(), tiles=tiles(), x=xg()[0], g=xg()[1]))
+c("pchid.check_grid_env", lambda: dict(env=grid(goal_conditioned=True), deterministic=True))
+c("pchid.check_cell_pairs", lambda: dict(env=grid(goal_conditioned=True), pairs=(np.array([0, 1]), np.array([2, 3])),
+                                         name="pairs"), kinds={"pairs": "object", "name": "skip"})
+c("pchid_reach.check_reach_env", lambda: dict(env=reach()))
+c("pchid_reach.check_pairs", lambda: dict(x=xg()[0], g=xg()[1], names=("x", "g"), arena=(True, False), min_pairs=0),
+  kinds={"names": "skip", "arena": "skip"}, low={"min_pairs": 0})
+c("pehid.standing_policy", lambda: dict(x=xg()[0], g=xg()[1]))
+c("FiniteMDP.check_distribution", lambda: dict(mu=mu0(), name="mu0"), obj=mdp, dist=("mu",), kinds={"name": "skip"})
+c("nn.MLP.check_inputs", lambda: dict(x=np.array([[0.1, 0.2]]), name="x", width=None), obj=mlp,
+  kinds={"name": "skip"})
+c("exact.check_model", lambda: dict(mdp=mdp(), policy=pol()))
+
+
+def recorder():
+    Recorder = get("Recorder", "course_lib.pg.results")
+    return Recorder(mdp(), pol(), 10, 2, "test")
+
+
+THETAS = lambda: np.stack([theta(), theta()])  # noqa: E731
+c("results.LearningResult", lambda: dict(steps=np.array([0, 5]), eta=np.zeros((2, 2)), theta=THETAS(), extra={}),
+  kinds={"extra": "skip"})
+c("results.Recorder", lambda: dict(mdp=mdp(), policy=pol(), n_steps=10, n_evals=2, learner="test",
+                                   cause="reduce the step size alpha"), kinds={"learner": "skip", "cause": "skip"})
+c("results.Recorder.check", lambda: dict(t=0, theta=THETAS()), obj=recorder, low={"t": 0})
+c("results.Recorder.record", lambda: dict(t=0, theta=THETAS()), obj=recorder, low={"t": 0})
+c("results.Recorder.result", lambda: dict(theta=THETAS()), obj=recorder)
+c("results.eval_eta", lambda: dict(mdp=mdp(), policy=pol(), theta=THETAS()))
+c("simulation.fixed_policy_simulator", lambda: dict(mdp=mdp(), policy=pol(), theta=theta(), n_runs=2, rng=0,
+                                                    mu0=mu0()), dist=("mu0",))
+c("SoftmaxPolicy.check_theta", lambda: dict(theta=theta(), name="theta"), obj=pol, kinds={"name": "skip"})
+c("SoftmaxPolicy.batch_theta", lambda: dict(theta0=theta(), n_runs=2), obj=pol)
+c("ppo.PPOConfig", lambda: dict(n_iters=1, method="ppo", alpha=0.5, r0=0.3, n_envs=2, max_steps=4, n_hidden=4, lr=3e-3,
+                                epochs=1, minibatch=4, gamma=0.99, lam=0.95, clip=0.2, metric_std=0.3, log_std=0.0,
+                                min_log_std=-1.0),
+  ranges={"alpha": (0, 1, False, False), "log_std": (None, None, False, False),
+          "min_log_std": (None, None, False, False), "r0": (0, 1, False, False)})
+c("ppo.GaussianPolicy.log_prob_given_mean", lambda: dict(mu=np.zeros((2, 2)), act=np.zeros((2, 2))), obj=gpolicy_c)
+c("ppo.intrinsic_reward_of_means", lambda: dict(mu=np.zeros((2, 2)), references=[gpolicy_c()], obs=OBS(),
+                                                metric_std=0.3), kinds={"references": "object"})
+c("ppo.check_references", lambda: dict(references=[gpolicy_c()], n_obs=2, n_act=2), kinds={"references": "object"})
+c("balance.Pendulum.sample_starts", lambda: dict(n=2, rng=0), obj=pend)
+
+ALLOW.update({
+    # one inner step of train_ppo on its own optimiser/critic state; exercised (with bad settings) via train_ppo
+    "ppo.advantages": "inner step of train_ppo",
+    "ppo.ppo_update": "inner step of train_ppo",
+})
+c("weightlifter.Weightlifter.step", lambda: dict(q=np.zeros((2, 3)), dq=np.zeros((2, 3)), tau=np.ones((2, 3))),
+  obj=lifter)
