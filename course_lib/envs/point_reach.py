@@ -17,7 +17,7 @@ __all__ = ["PointReach", "point_reach_step"]
 
 
 def point_reach_step(x, u, max_speed: float) -> np.ndarray:
-    r"""One step of PointReach: :math:`x' = \operatorname{clip}(x + v_{\max}\operatorname{clip}(u, -1, 1), -1, 1)`.
+    r"""PointReach's step :math:`x' = \operatorname{clip}(x + v_{\max}\operatorname{clip}(u, -1, 1), -1, 1)`.
 
     The action is a velocity command in the box :math:`[-1, 1]^2`; a command outside it is
     clipped to it (so no step is longer than :math:`v_{\max}` per axis), and the new position
@@ -120,7 +120,7 @@ class PointReach(gym.Env):
         return p.copy()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Start an episode: ``(obs, {"is_success": bool})``; ``options`` may fix ``"state"`` and ``"goal"``."""
+        """Start an episode: ``(obs, {"is_success": bool})``; ``options`` may fix ``"state"``, ``"goal"``."""
         if options is not None and not isinstance(options, dict):
             raise ArgumentTypeError(f"options must be a dict or None; got {options!r}")
         unknown = set(options or {}) - {"state", "goal"}
@@ -140,7 +140,7 @@ class PointReach(gym.Env):
         return self._obs(), {"is_success": bool(np.linalg.norm(self._x - self._g) <= self.radius)}
 
     def step(self, action):
-        """One move (:func:`point_reach_step`); after ``terminated``/``truncated``, ``RuntimeError`` until reset."""
+        """One move (:func:`point_reach_step`); after the episode ends, ``RuntimeError`` until reset."""
         check_step(self._x is not None, self._ended)
         u = check_continuous_action(action)
         self._x = point_reach_step(self._x, u, self.max_speed)

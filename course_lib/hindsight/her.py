@@ -24,7 +24,9 @@ __all__ = ["check_rates", "goal_q_learning"]
 
 
 def check_rates(epsilon, alpha, gamma) -> tuple[float, float, float]:
-    """Q-learning's rates: 0 <= epsilon <= 1, 0 < alpha <= 1, 0 < gamma <= 1 (ValueError naming the bad one)."""
+    """Q-learning's rates: 0 <= epsilon <= 1, 0 < alpha <= 1, 0 < gamma <= 1 (ValueError naming the bad one).
+
+    Returns the three as floats."""
     return (check_real("epsilon", epsilon, low=0.0, high=1.0),
             check_real("alpha", alpha, low=0.0, high=1.0, low_open=True),
             check_real("gamma", gamma, low=0.0, high=1.0, low_open=True))
@@ -33,7 +35,9 @@ def check_rates(epsilon, alpha, gamma) -> tuple[float, float, float]:
 def goal_q_learning(env: GridWorld, n_episodes: int, *, her: bool, length: int = 30, epsilon: float = 0.2,
                     alpha: float = 0.5, gamma: float = 0.95, n_relabel: int = 4, rng=None,
                     callback: Callable | None = None, callback_every: int = 50) -> np.ndarray:
-    """Train a goal-conditioned Q table, shape (S, S, 4); ``callback(episode, Q)`` every ``callback_every`` episodes.
+    """Train a goal-conditioned Q table, shape (S, S, 4).
+
+    ``callback(episode, Q)``, if given, runs every ``callback_every`` episodes.
 
     ``env`` must be deterministic (``slip = 0``) with at least two cells.  With
     ``0 < alpha <= 1`` each update is a convex combination of the entry and a target, so for
@@ -42,11 +46,13 @@ def goal_q_learning(env: GridWorld, n_episodes: int, *, her: bool, length: int =
     if not isinstance(env, GridWorld):
         raise ArgumentTypeError(f"env must be a GridWorld; got {type(env).__name__}")
     if env.slip != 0:
-        raise ValueError(f"env.slip must be 0: goal_q_learning here assumes deterministic moves; got {env.slip}")
+        raise ValueError(f"env.slip must be 0: goal_q_learning here assumes deterministic moves; "
+                         f"got {env.slip}")
     if env.n_cells < 2:
         raise ValueError(f"env must have at least 2 cells (a goal other than the start); got {env.n_cells}")
     n_episodes, length = check_int("n_episodes", n_episodes), check_int("length", length)
-    n_relabel, callback_every = check_int("n_relabel", n_relabel, low=0), check_int("callback_every", callback_every)
+    n_relabel = check_int("n_relabel", n_relabel, low=0)
+    callback_every = check_int("callback_every", callback_every)
     her = check_bool("her", her)
     epsilon, alpha, gamma = check_rates(epsilon, alpha, gamma)
     if callback is not None and not callable(callback):

@@ -95,7 +95,8 @@ def q_values(w, tiles: DisplacementTiles, x, g) -> np.ndarray:
     return _q(w, tiles, x, g)
 
 
-def greedy_success(env: PointReach, w, tiles: DisplacementTiles, x0, goals, max_steps: int | None = None) -> float:
+def greedy_success(env: PointReach, w, tiles: DisplacementTiles, x0, goals,
+                   max_steps: int | None = None) -> float:
     """Fraction of tasks ``(x0[i], goals[i])`` (shapes (M, 2), M >= 1) the greedy policy of ``w`` solves.
 
     Each task runs for ``max_steps`` steps (default ``env.max_steps``) and counts as solved
@@ -124,7 +125,8 @@ def reach_q_learning(env: PointReach, n_episodes: int, *, her: bool, batch: int 
     exceed :data:`~course_lib._checks.DIVERGENCE_LIMIT` in magnitude.
     """
     check_reach_env(env)
-    n_episodes, batch, sweeps = (check_int(k, v) for k, v in (("n_episodes", n_episodes), ("batch", batch), ("sweeps", sweeps)))
+    n_episodes, batch, sweeps = (check_int(k, v) for k, v in
+                                 (("n_episodes", n_episodes), ("batch", batch), ("sweeps", sweeps)))
     n_relabel = check_int("n_relabel", n_relabel, low=0)
     her = check_bool("her", her)
     check_rates(epsilon, alpha, gamma)

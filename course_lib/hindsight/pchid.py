@@ -44,8 +44,8 @@ from ..envs.gridworld import GridWorld
 from ..rng import as_generator
 from ..sampling import softmax
 
-__all__ = ["check_grid_env", "check_cell_pairs", "shortest_path_lengths", "random_walks", "rollout", "k_step_test", "hindsight_pairs",
-           "TabularHID", "DisplacementHID", "train_pchid", "success_rate"]
+__all__ = ["check_grid_env", "check_cell_pairs", "shortest_path_lengths", "random_walks", "rollout",
+           "k_step_test", "hindsight_pairs", "TabularHID", "DisplacementHID", "train_pchid", "success_rate"]
 
 Policy = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
@@ -121,7 +121,7 @@ def random_walks(env: GridWorld, n_episodes: int, length: int, rng=None):
 
 
 def rollout(env: GridWorld, policy: Policy, s, g, max_steps: int) -> np.ndarray:
-    """Steps the greedy ``policy(s, g) -> a`` takes to reach ``g`` from ``s`` (``inf`` if not within ``max_steps``).
+    """Steps the greedy ``policy(s, g) -> a`` takes from ``s`` to ``g`` (``inf``: not in ``max_steps``).
 
     ``policy`` maps arrays of cells and goals (M,) to actions (M,) in {-1, 0, 1, 2, 3}; an
     action of -1 means "no idea" (the pair is outside the policy's domain) and counts as
@@ -152,14 +152,15 @@ def rollout(env: GridWorld, policy: Policy, s, g, max_steps: int) -> np.ndarray:
 def _act(policy: Policy, s: np.ndarray, g: np.ndarray) -> np.ndarray:
     """The policy's actions, checked: integers in {-1, ..., 3} of shape (M,)."""
     a = np.asarray(policy(s, g))
-    if a.shape != s.shape or not np.issubdtype(a.dtype, np.integer) or (a.size and (a.min() < -1 or a.max() > 3)):
+    bad_kind = a.shape != s.shape or not np.issubdtype(a.dtype, np.integer)
+    if bad_kind or (a.size and (a.min() < -1 or a.max() > 3)):
         raise ValueError(f"policy must return integer actions in {{-1, 0, 1, 2, 3}} of shape {s.shape}; "
                          f"got {a.dtype} shape {a.shape}")
     return a
 
 
 def k_step_test(env: GridWorld, policy: Policy | None, s, g, k: int) -> np.ndarray:
-    """The talk's TEST: True where the current policy does *not* reach ``g`` from ``s`` within ``k - 1`` steps.
+    """The talk's TEST: True where the current policy does *not* reach ``g`` from ``s`` in ``k - 1`` steps.
 
     With a policy that solves every pair of fewer than ``k`` steps optimally, TEST is exact:
     True exactly when the pair needs ``k`` steps or more.  ``policy`` is not called (and may be
@@ -174,10 +175,10 @@ def k_step_test(env: GridWorld, policy: Policy | None, s, g, k: int) -> np.ndarr
 
 
 def _episodes(states, actions, n_cells: int | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Integer episodes: states (N, T+1) in [0, n_cells) (non-negative if ``n_cells`` is None), actions (N, T)."""
+    """Integer episodes: states (N, T+1) in [0, n_cells) (>= 0 if ``n_cells`` is None), actions (N, T)."""
     states = check_index("states", states, np.iinfo(np.int64).max if n_cells is None else n_cells)
     actions = check_index("actions", actions, 4)
-    if np.ndim(states) != 2 or np.ndim(actions) != 2 or actions.shape != (states.shape[0], states.shape[1] - 1):
+    if np.ndim(states) != 2 or np.shape(actions) != (len(states), states.shape[1] - 1):
         raise ValueError(f"states and actions must have shapes (N, T+1) and (N, T); got {np.shape(states)} "
                          f"and {np.shape(actions)}")
     return states, actions
@@ -258,7 +259,9 @@ class DisplacementHID:
         return psi @ self.W + self.V[s, pattern]
 
     def fit(self, s, g, a) -> DisplacementHID:
-        """``n_iter`` more gradient steps on the demonstrations ``(s, g, a)``, each (M,) (M = 0: only the L2 penalty acts)."""
+        """``n_iter`` more gradient steps on the demonstrations ``(s, g, a)``, each (M,).
+
+        With M = 0 only the L2 penalty acts."""
         s, g = _cells(self.env.n_cells, s, g)
         a = check_index("a", a, 4)
         if np.shape(a) != s.shape:
@@ -333,7 +336,8 @@ def train_pchid(env: GridWorld, states, actions, K: int, *, model: str = "tabula
     check_choice("model", model, ("tabular", "displacement"))
     _check_callback(callback)
     if model == "tabular" and model_kw:
-        raise ValueError(f"model_kw are DisplacementHID's; model='tabular' takes none; got {sorted(model_kw)}")
+        raise ValueError(f"model_kw are DisplacementHID's; model='tabular' takes none; "
+                         f"got {sorted(model_kw)}")
     if model == "tabular":
         hid = TabularHID(env.n_cells, K)                                   # step 1
     elif model == "displacement":
@@ -354,7 +358,7 @@ def train_pchid(env: GridWorld, states, actions, K: int, *, model: str = "tabula
 
 
 def success_rate(env: GridWorld, policy: Policy, pairs, max_steps: int = 50) -> float:
-    """Fraction of ``pairs = (s, g)`` (two int arrays (M,), M >= 1) the greedy policy solves within ``max_steps``."""
+    """Fraction of ``pairs = (s, g)`` (two int arrays (M,), M >= 1) the policy solves in ``max_steps``."""
     check_grid_env(env, deterministic=False)
     s, g = check_cell_pairs(env, pairs, "pairs")
     return float(np.isfinite(rollout(env, policy, s, g, max_steps)).mean())

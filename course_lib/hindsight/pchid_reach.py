@@ -53,10 +53,12 @@ def check_pairs(x, g, *, names=("x", "g"), arena=(True, False), min_pairs: int =
     for name, p, inside in zip(names, (x, g), arena):
         p = check_array(name, p, shape=(None, 2))
         if inside and p.size and np.abs(p).max() > 1:
-            raise ValueError(f"{name} must lie in the arena [-1, 1]^2; got a coordinate {np.abs(p).max():.3g}")
+            raise ValueError(f"{name} must lie in the arena [-1, 1]^2; "
+                             f"got a coordinate {np.abs(p).max():.3g}")
         out.append(p)
     if len(out[0]) != len(out[1]):
-        raise ValueError(f"{names[1]} must have as many rows as {names[0]} ({len(out[0])}); got {len(out[1])}")
+        raise ValueError(f"{names[1]} must have as many rows as {names[0]} ({len(out[0])}); "
+                         f"got {len(out[1])}")
     if len(out[0]) < min_pairs:
         raise ValueError(f"{names[0]} must hold at least {min_pairs} pair(s); got {len(out[0])}")
     return out
@@ -72,7 +74,8 @@ def _act(policy: Policy, x: np.ndarray, g: np.ndarray) -> np.ndarray:
     """The policy's actions, checked: shape (M, 2) and finite (the env clips them to the box)."""
     u = np.asarray(policy(x, g))
     if u.shape != x.shape or not np.issubdtype(u.dtype, np.number) or not np.isfinite(u).all():
-        raise ValueError(f"policy must return finite actions of shape {x.shape}; got {u.dtype} shape {u.shape}")
+        raise ValueError(f"policy must return finite actions of shape {x.shape}; "
+                         f"got {u.dtype} shape {u.shape}")
     return u
 
 
@@ -146,7 +149,7 @@ class LinearHID:
 
 
 def rollout_steps(env: PointReach, policy: Policy, x, g, max_steps: int) -> np.ndarray:
-    """Steps ``policy(x, g) -> u`` needs to get within ``radius`` of ``g`` (``inf`` if not within ``max_steps``).
+    """Steps ``policy(x, g) -> u`` needs to get within ``radius`` of ``g`` (``inf`` if not in ``max_steps``).
 
     Each step is :func:`~course_lib.envs.point_reach.point_reach_step`, so an action outside the
     box is clipped to it as the environment does.  (Before the physics moved to ``envs/``
@@ -219,7 +222,8 @@ def train_pchid(env: PointReach, positions, actions, K: int, *,
         raise ArgumentTypeError(f"callback must be callable or None; got {callback!r}")
     model, data, accepted = LinearHID(), [], {}
     for k in range(1, K + 1):
-        x, g, u = positions[:, :-k].reshape(-1, 2), positions[:, k:].reshape(-1, 2), actions[:, : T - k + 1].reshape(-1, 2)
+        x, g = positions[:, :-k].reshape(-1, 2), positions[:, k:].reshape(-1, 2)
+        u = actions[:, : T - k + 1].reshape(-1, 2)
         keep = k_step_test(env, model.policy, x, g, k) if k > 1 else np.linalg.norm(x - g, axis=1) > env.radius
         accepted[k] = (x[keep], g[keep], u[keep])
         data.append(accepted[k])

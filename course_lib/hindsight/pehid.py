@@ -54,8 +54,8 @@ def linear_schedule(start: float, end: float, n: int) -> np.ndarray:
 
 
 def _check_rounds(n_rounds, episodes_per_round, length, K):
-    n = [check_int(name, v) for name, v in (("n_rounds", n_rounds), ("episodes_per_round", episodes_per_round),
-                                            ("length", length))]
+    n = [check_int(name, v) for name, v in
+         (("n_rounds", n_rounds), ("episodes_per_round", episodes_per_round), ("length", length))]
     return (*n, check_int("K", K, high=n[2]))
 
 
@@ -157,7 +157,8 @@ def pehid_reach(env: PointReach, *, n_rounds: int, episodes_per_round: int, K: i
     sigma_start, sigma_end = _check_schedule("sigma", sigma_start, sigma_end)
     if eval_tasks is not None:
         if not isinstance(eval_tasks, (tuple, list)) or len(eval_tasks) != 2:
-            raise ArgumentTypeError(f"eval_tasks must be a pair (x, g) of arrays; got {type(eval_tasks).__name__}")
+            raise ArgumentTypeError(f"eval_tasks must be a pair (x, g) of arrays; "
+                                    f"got {type(eval_tasks).__name__}")
         eval_tasks = reach.check_pairs(*eval_tasks, names=("eval_tasks[0]", "eval_tasks[1]"), min_pairs=1)
     g_rng = as_generator(rng)
     model, kept, steps, success = reach.LinearHID(), [], [], []
@@ -173,7 +174,8 @@ def pehid_reach(env: PointReach, *, n_rounds: int, episodes_per_round: int, K: i
             u[:, t] = np.clip(mean + sigma * g_rng.standard_normal((n, 2)), -1, 1)
             x[:, t + 1] = point_reach_step(x[:, t], u[:, t], env.max_speed)
         for k in range(1, K + 1):
-            xs, gs, us = x[:, :-k].reshape(-1, 2), x[:, k:].reshape(-1, 2), u[:, : length - k + 1].reshape(-1, 2)
+            xs, gs = x[:, :-k].reshape(-1, 2), x[:, k:].reshape(-1, 2)
+            us = u[:, : length - k + 1].reshape(-1, 2)
             # TEST against the policy that acted: the fitted model, or in the first round the standing one
             keep = reach.k_step_test(env, model.policy if fitted else standing_policy, xs, gs, k)
             kept.append((xs[keep], gs[keep], us[keep]))
@@ -181,5 +183,6 @@ def pehid_reach(env: PointReach, *, n_rounds: int, episodes_per_round: int, K: i
         fitted = True
         steps.append((r + 1) * n * length)
         if eval_tasks is not None:
-            success.append(float(np.isfinite(reach.rollout_steps(env, model.policy, *eval_tasks, length)).mean()))
+            steps_to_goal = reach.rollout_steps(env, model.policy, *eval_tasks, length)
+            success.append(float(np.isfinite(steps_to_goal).mean()))
     return model, np.array(steps), np.array(success)
