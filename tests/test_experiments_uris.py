@@ -7,15 +7,8 @@ from course_lib.experiments import uris
 from course_lib.npga import SoftmaxNetwork
 
 
-def _setup(seed, R=6, init_scale=1.0, variant="fixed"):
-    g = np.random.default_rng(seed)
-    net = SoftmaxNetwork(4, 3, 4, n_runs=R, init_scale=init_scale, rng=g)
-    batch = URISBatch(R, variant=variant, rng=g)
-    batch.reset()
-    target = batch.target.copy()
-    target[::2] = batch.pose[::2, :2] + g.uniform(-1.5, 1.5, (len(target[::2]), 2))   # some runs start near
-    batch.set_target(target)
-    return net, net.zeros_like(), batch, g.random((EPISODE_STEPS, R))
+def _setup(seed, R=6, variant="fixed"):
+    return uris.near_target_setup(seed, R, variant=variant)          # some runs start near their target
 
 
 @pytest.mark.parametrize("variant", ["fixed", "random"])
@@ -29,7 +22,7 @@ def test_compiled_episode_equals_numpy_reference(variant):
         net, z, batch, u = _setup(3, variant=variant)
         start = {k: v.copy() for k, v in net.params.items()}
         total = episode(net, z, batch, u, alpha=1e-4, beta=0.999)
-        out[name] = (total, net.params, z, batch.pose, batch.vel, batch._prev, batch.t)
+        out[name] = (total, net.params, z, batch.pose, batch.vel, batch.previous, batch.t)
     (t0, p0, z0, pose0, vel0, prev0, n0), (t1, p1, z1, pose1, vel1, prev1, n1) = out["numpy"], out["numba"]
     np.testing.assert_array_equal(t0, t1)
     moved = max(np.abs(p0[k] - start[k]).max() for k in p0)
@@ -103,7 +96,7 @@ def test_run_controller_shapes_and_moving_target():
 def test_run_controller_takes_a_function_and_shares_the_target_jumps():
     _, net = uris.npga_uris(3, 1, alpha=0.0, beta=0.9, rng=2)
     runs = {}
-    for name, policy in (("network", net.params), ("forward", lambda obs, b: np.zeros(b.n, dtype=int))):
+    for name, policy in (("network", net.params), ("forward", lambda obs, b: np.zeros(b.num_envs, dtype=int))):
         batch = URISBatch(3, variant="random", rng=5)
         batch.reset()
         runs[name] = uris.run_controller(policy, batch, 25, rng=7, retarget_every=10)
@@ -172,3 +165,108 @@ def test_kernel_flushes_vanishing_traces_without_changing_any_weight():
     assert flushed.any() and (z1["b1"][flushed] == 0).all() and (z0["b1"][flushed] != 0).all()
     for k in p0:
         np.testing.assert_array_equal(p1[k], p0[k])
+
+
+def test_setting_seed_is_the_grid_s_seed_and_initial_network_its_start():
+    s = uris.setting_seed(11, 1e-4, 0.99, alphas=(1e-4,), betas=(0.9, 0.99))
+    assert s.spawn_key == np.random.SeedSequence(11).spawn(2)[1].spawn_key
+    paper = uris.setting_seed(20261208, 1e-4, 0.999)
+    assert paper.spawn_key == np.random.SeedSequence(20261208).spawn(9)[2 * 3 + 2].spawn_key
+    _, net = uris.npga_uris(3, 1, alpha=0.0, beta=0.9, rng=uris.setting_seed(3, 1e-6, 0.97))
+    start = uris.initial_network(3, uris.setting_seed(3, 1e-6, 0.97))
+    for k in net.params:
+        np.testing.assert_array_equal(net.params[k], start.params[k])
+    for kw, match in (({"alpha": 2e-4}, "alpha"), ({"beta": 0.5}, "beta"), ({"seed": -1}, "seed"),
+                      ({"seed": 1.5}, "seed"), ({"alphas": ()}, "alphas"), ({"betas": (0.9, 0.9)}, "betas")):
+        args = {"seed": 0, "alpha": 1e-4, "beta": 0.99, **kw}
+        with pytest.raises(ValueError, match=match):
+            uris.setting_seed(args.pop("seed"), args.pop("alpha"), args.pop("beta"), **args)
+    with pytest.raises(TypeError, match="rng"):
+        uris.initial_network(2, np.random.default_rng(0))
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"n_episodes": 10}, "n_episodes"), ({"alphas": (1e-4, -1.0)}, "alphas"), ({"betas": (1.0,)}, "betas"),
+    ({"betas": "0.9"}, "betas"), ({"kernel": "gpu"}, "kernel"), ({"n_jobs": 0}, "n_jobs"),
+    ({"n_jobs": 1.5}, "n_jobs"), ({"progress": 3}, "progress"),
+])
+def test_grid_validates(kw, match):
+    args = {"n_runs": 1, "n_episodes": 50, "n_jobs": 1, **kw}
+    with pytest.raises((ValueError, TypeError), match=match):
+        uris.grid(args.pop("n_runs"), args.pop("n_episodes"), **args)
+
+
+def test_episode_arguments_are_validated():
+    net, z, batch, u = _setup(0)
+    for bad_u, match in ((u + 1.0, "uniforms"), (np.full_like(u, np.nan), "uniforms")):
+        for episode in (uris.episode_numpy,):
+            with pytest.raises(ValueError, match=match):
+                episode(net, z, batch, bad_u, alpha=0.0, beta=0.5)
+    with pytest.raises(ValueError, match="n_runs"):
+        uris.episode_numpy(SoftmaxNetwork(4, 3, 4, n_runs=2), z, batch, u, alpha=0.0, beta=0.5)
+    with pytest.raises(ValueError, match="beta"):
+        uris.episode_numpy(net, z, batch, u, alpha=0.0, beta=1.0)
+    with pytest.raises(ValueError, match="z"):
+        uris.episode_numpy(net, {}, batch, u, alpha=0.0, beta=0.5)
+    with pytest.raises(RuntimeError, match="reset"):
+        uris.episode_numpy(net, z, URISBatch(6), u, alpha=0.0, beta=0.5)
+    short = URISBatch(6, max_steps=10)
+    short.reset()
+    with pytest.raises(ValueError, match="steps left"):
+        uris.episode_numpy(net, z, short, u, alpha=0.0, beta=0.5)
+
+
+def test_run_controller_and_policy_statistics_validate():
+    _, net = uris.npga_uris(2, 1, alpha=0.0, beta=0.9, rng=2)
+    batch = URISBatch(2, rng=0)
+    with pytest.raises(RuntimeError, match="reset"):
+        uris.run_controller(net.params, batch, 5)
+    batch.reset()
+    with pytest.raises(ValueError, match="steps left"):
+        uris.run_controller(net.params, batch, EPISODE_STEPS + 1)
+    with pytest.raises(ValueError, match="W1"):
+        uris.run_controller({**net.params, "W1": net.params["W1"][:1]}, batch, 5)
+    with pytest.raises(TypeError, match="batch"):
+        uris.run_controller(net.params, object(), 5)
+    with pytest.raises(ValueError, match="retarget_every"):
+        uris.run_controller(net.params, batch, 5, retarget_every=0)
+    stats = uris.policy_statistics(net.params, batch, rng=1, n_steps=20)
+    assert set(stats) == {"entropy", "speed", "closest"} and all(v.shape == (2,) for v in stats.values())
+    assert (stats["entropy"] > 0).all() and (stats["entropy"] <= np.log(4) + 1e-12).all()
+    with pytest.raises(ValueError, match="params"):
+        uris.policy_statistics({**net.params, "b2": np.full((2, 4), np.inf)}, batch)
+
+
+def test_turn_drive_brake_turns_drives_and_brakes():
+    obs = np.array([[10.0, 1.0, 0, 0], [10.0, -1.0, 0, 0], [10.0, 0.0, 0, 0], [1.0, 0.0, 0, 0], [1.0, 0.0, 0, 0]])
+    vel = np.array([[0.0, 0], [0, 0], [1.0, 0], [1.0, 0], [0.0, 0]])
+    np.testing.assert_array_equal(uris.turn_drive_brake(obs, vel), [2, 3, 0, 1, 0])
+    with pytest.raises(ValueError, match="vel"):
+        uris.turn_drive_brake(obs, vel[:2])
+    with pytest.raises(ValueError, match="k"):
+        uris.turn_drive_brake(obs, vel, k=-1.0)
+
+
+def test_bin_returns_and_npga_uris_validate():
+    with pytest.raises(ValueError, match="returns"):
+        uris.bin_returns(np.zeros((2, 10), dtype=int), 50)
+    with pytest.raises(ValueError, match="returns"):
+        uris.bin_returns(np.zeros(100), 50)
+    with pytest.raises(ValueError, match="size"):
+        uris.bin_returns(np.zeros((2, 100), dtype=int), 0)
+    with pytest.raises(FloatingPointError, match="init_scale"):
+        uris.npga_uris(2, 1, alpha=1e-4, beta=0.9, init_scale=1e300, rng=0)
+    with pytest.raises(TypeError, match="progress"):
+        uris.npga_uris(2, 1, alpha=1e-4, beta=0.9, progress=object())
+
+
+def test_public_functions_have_resolvable_type_hints():
+    import typing
+
+    from course_lib.experiments._uris_kernel import episode_numba
+
+    for name in uris.__all__:
+        f = getattr(uris, name)
+        if callable(f):
+            typing.get_type_hints(f)
+    typing.get_type_hints(episode_numba)

@@ -40,14 +40,26 @@ in :math:`[-20, 20]^2` (section 6.1.1); ``variant="fixed"``: target at the origi
 one of :math:`(\pm20, \pm20)` (section 6.1.4, used for Figures 6.3-6.5).
 
 **Observation** (4): distance to the target, heading error, and their time derivatives.
+
+**Interfaces.** :class:`URISBatch` is a :class:`~course_lib.envs.batched.BatchEnv` (Gymnasium's
+vector conventions): ``reset(*, seed=None, options=None) -> (obs, info)``, ``step(actions) ->
+(obs, reward, terminated, truncated, info)``.  Its episodes are synchronous and of fixed length, so
+there is no auto-reset (``AutoresetMode.DISABLED``): after ``max_steps`` steps every copy reports
+``truncated`` and stepping again raises ``RuntimeError`` until ``reset()``.
+:class:`URISTargetFollowing` is one vehicle as a :class:`gymnasium.Env`.  Used by chapter 8.
 """
 from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.vector import AutoresetMode
+from gymnasium.vector.utils import batch_space
 
+from .._checks import check_array, check_choice, check_index, check_int, check_real
 from ..rng import as_generator
+from .batched import BatchEnv
+from .episode import check_step
 
 __all__ = ["URISTargetFollowing", "URISBatch", "TABLE_6_1", "uris_parameters"]
 
@@ -56,12 +68,13 @@ TABLE_6_1 = {"surge": {"alpha": -0.3222, "beta": 0.0, "gamma": 0.0184, "delta": 
 """Table 6.1 of the thesis, as printed."""
 
 DT, SUBSTEPS, EPISODE_STEPS, RADIUS, HALF = 0.1, 10, 500, 1.0, 20.0
+PARAMS = ("corrected", "as_printed")
+VARIANTS = ("fixed", "random")
 
 
 def uris_parameters(params: str = "corrected") -> dict:
     """Table 6.1 (``"as_printed"``) or with the yaw damping's sign corrected (``"corrected"``)."""
-    if params not in ("corrected", "as_printed"):
-        raise ValueError(f"params must be 'corrected' or 'as_printed'; got {params!r}")
+    check_choice("params", params, PARAMS)
     p = {dof: dict(v) for dof, v in TABLE_6_1.items()}
     if params == "corrected":
         p["yaw"]["alpha"] = -abs(p["yaw"]["alpha"])
@@ -72,32 +85,73 @@ def _wrap(a):
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 
-class URISBatch:
-    r"""``n`` URIS vehicles at once; synchronous 500-step episodes.
+class URISBatch(BatchEnv):
+    r"""``n_envs`` URIS vehicles at once; synchronous episodes of ``max_steps`` (500) steps.
 
-    ``half`` is the start geometry's scale: the corners :math:`(\pm h, \pm h)` of the fixed
-    variant, the box :math:`[-h, h]^2` of the random one (the thesis: 20 m).
+    Parameters
+    ----------
+    n_envs : int
+        Number of vehicles (>= 1).
+    variant : {"fixed", "random"}
+        Start geometry, see the module docstring.
+    params : {"corrected", "as_printed"}
+        Table 6.1 with the yaw damping's sign corrected, or as printed.
+    surge_force, yaw_torque : float
+        Thruster magnitudes (> 0), N and N m.
+    substeps : int
+        Integration substeps per 0.1-s sample (>= 1).
+    half : float
+        The start geometry's scale (> 0, m): the corners :math:`(\pm h, \pm h)` of the fixed
+        variant, the box :math:`[-h, h]^2` of the random one (the thesis: 20 m).
+    max_steps : int or None
+        Steps per episode (the thesis: 500, i.e. 50 s); ``None`` never truncates (Figure 6.6's
+        long runs after target jumps).
+    rng : None, int or numpy.random.Generator
+        Start positions; ``reset(seed=...)`` replaces it.
 
-    ``reset(rng)`` -> observations (n, 4); ``step(actions)`` -> observations, rewards (n,),
-    ``episode_over`` (bool, the same for all runs).  State arrays: ``pose`` (n, 3) =
-    (x, y, psi), ``vel`` (n, 2) = (v_x, v_psi), ``target`` (n, 2).
+    ==================  ==============  ===============================================
+    ``step`` returns    shape           meaning
+    ==================  ==============  ===============================================
+    ``obs``             (n_envs, 4)     distance, heading error, their one-step rates
+    ``reward``          (n_envs,)       0 within 1 m of the target, -1 elsewhere
+    ``terminated``      (n_envs,)       always False (the task has no terminal state)
+    ``truncated``       (n_envs,)       True for every copy at step ``max_steps``
+    ``info``            dict            empty
+    ==================  ==============  ===============================================
+
+    No auto-reset (``metadata["autoreset_mode"]`` is ``DISABLED``): after the truncating step,
+    ``step`` raises ``RuntimeError`` until ``reset()``.  State arrays: ``pose`` (n_envs, 3) =
+    (x, y, psi), ``vel`` (n_envs, 2) = (v_x, v_psi), ``target`` (n_envs, 2), ``previous`` = the
+    (distance, heading error) pair the rates are taken from, ``t`` = steps taken.
     """
 
-    def __init__(self, n: int, *, variant: str = "fixed", params: str = "corrected", surge_force: float = 60.0,
-                 yaw_torque: float = 2.0, substeps: int = SUBSTEPS, half: float = HALF, rng=None):
-        if variant not in ("fixed", "random"):
-            raise ValueError(f"variant must be 'fixed' or 'random'; got {variant!r}")
-        if not (surge_force > 0 and yaw_torque > 0):
-            raise ValueError("surge_force and yaw_torque must be positive")
-        if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
-            raise ValueError(f"substeps must be a positive integer; got {substeps!r}")
-        if isinstance(half, bool) or not isinstance(half, (int, float)) or not half > 0:
-            raise ValueError(f"half (the start box's half-width, m) must be a positive number; got {half!r}")
-        self.n, self.variant, self.substeps, self.half = int(n), variant, substeps, float(half)
+    metadata = {"autoreset_mode": AutoresetMode.DISABLED}
+
+    def __init__(self, n_envs: int, *, variant: str = "fixed", params: str = "corrected",
+                 surge_force: float = 60.0, yaw_torque: float = 2.0, substeps: int = SUBSTEPS,
+                 half: float = HALF, max_steps: int | None = EPISODE_STEPS, rng=None):
+        self.num_envs = check_int("n_envs", n_envs, low=1)
+        self.variant = check_choice("variant", variant, VARIANTS)
         self.p = uris_parameters(params)
+        surge_force = check_real("surge_force", surge_force, low=0.0, low_open=True)
+        yaw_torque = check_real("yaw_torque", yaw_torque, low=0.0, low_open=True)
+        self.substeps = check_int("substeps", substeps, low=1)
+        self.half = check_real("half", half, low=0.0, low_open=True)
+        self.max_steps = None if max_steps is None else check_int("max_steps", max_steps, low=1)
         self.forces = np.array([[surge_force, 0.0], [-surge_force, 0.0], [0.0, yaw_torque], [0.0, -yaw_torque]])
         self.rng = as_generator(rng)
+        self.single_observation_space = spaces.Box(np.array([0.0, -np.pi, -np.inf, -np.inf]),
+                                                   np.array([np.inf, np.pi, np.inf, np.inf]), dtype=np.float64)
+        self.single_action_space = spaces.Discrete(4)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = spaces.MultiDiscrete(np.full(self.num_envs, 4))
         self.t = 0
+        self.previous = None
+
+    @property
+    def ended(self) -> bool:
+        """Whether the episode has been truncated (``t`` reached ``max_steps``)."""
+        return self.max_steps is not None and self.t >= self.max_steps
 
     def _observe(self):
         d_xy = self.target - self.pose[:, :2]
@@ -105,13 +159,18 @@ class URISBatch:
         err = _wrap(np.arctan2(d_xy[:, 1], d_xy[:, 0]) - self.pose[:, 2])
         return dist, err
 
-    def observation(self):
+    def observation(self) -> np.ndarray:
+        """The current observations, shape (n_envs, 4) (after ``reset``)."""
+        self._require_reset(self.previous is not None)
         dist, err = self._observe()
-        return np.stack([dist, err, (dist - self._prev[0]) / DT, _wrap(err - self._prev[1]) / DT], axis=1)
+        prev = self.previous
+        return np.stack([dist, err, (dist - prev[0]) / DT, _wrap(err - prev[1]) / DT], axis=1)
 
-    def reset(self, rng=None):
-        g = self.rng if rng is None else as_generator(rng)
-        n = self.n
+    def reset(self, *, seed=None, options: dict | None = None):
+        """Start every vehicle's episode: ``(obs (n_envs, 4), {})``; a ``seed`` replaces the generator."""
+        if seed is not None:
+            self.rng = as_generator(seed)
+        g, n = self.rng, self.num_envs
         if self.variant == "fixed":
             corner = g.integers(4, size=n)
             xy = self.half * np.stack([np.where(corner % 2, 1.0, -1.0), np.where(corner // 2, 1.0, -1.0)], axis=1)
@@ -122,40 +181,47 @@ class URISBatch:
         self.pose = np.column_stack([xy, g.uniform(-np.pi, np.pi, n)])
         self.vel = np.zeros((n, 2))
         self.t = 0
-        self._prev = self._observe()
-        return self.observation()
+        self.previous = self._observe()
+        return self.observation(), {}
 
-    def set_target(self, xy):
-        """Move every vehicle's target to ``xy`` (n, 2) and return the observations (n, 4).
+    def set_target(self, target) -> np.ndarray:
+        """Move every vehicle's target to ``target`` (n_envs, 2) and return the observations (n_envs, 4).
 
         The derivative inputs restart from the new target (the distance and heading error
         are re-read as "previous"), so the jump itself does not appear as a huge rate of
         change of distance; this is how Figure 6.6's target jumps are applied.
         """
-        xy = np.asarray(xy, dtype=float)
-        if xy.shape != (self.n, 2) or not np.isfinite(xy).all():
-            raise ValueError(f"target must be a finite array of shape ({self.n}, 2); got shape {xy.shape}")
-        if not hasattr(self, "pose"):
-            raise RuntimeError("call reset() before set_target()")
-        self.target = xy.copy()
-        self._prev = self._observe()
+        target = check_array("target", target, shape=(self.num_envs, 2))
+        self._require_reset(self.previous is not None)
+        self.target = target.copy()
+        self.previous = self._observe()
         return self.observation()
 
-    def accelerations(self, vel, tau):
+    def accelerations(self, vel, tau) -> np.ndarray:
+        """(6.3)-(6.4): the surge and yaw accelerations, shape (N, 2), for velocities and thrusts (N, 2)."""
+        vel = check_array("vel", vel, shape=(None, 2))
+        tau = check_array("tau", tau, shape=(len(vel), 2))
+        return self._accelerations(vel, tau)
+
+    def _accelerations(self, vel, tau):
         s, y = self.p["surge"], self.p["yaw"]
         ax = s["alpha"] * vel[:, 0] + s["beta"] * vel[:, 0] * np.abs(vel[:, 0]) + s["gamma"] * tau[:, 0] + s["delta"]   # (6.3)
         ay = y["alpha"] * vel[:, 1] + y["beta"] * vel[:, 1] * np.abs(vel[:, 1]) + y["gamma"] * tau[:, 1] + y["delta"]   # (6.4)
         return np.stack([ax, ay], axis=1)
 
     def step(self, actions):
-        a = np.asarray(actions)
-        if a.shape != (self.n,) or not np.issubdtype(a.dtype, np.integer) or a.min() < 0 or a.max() > 3:
-            raise ValueError(f"actions must be integers in 0..3, one per vehicle (shape ({self.n},)); got {actions!r}")
+        """One 0.1-s sample: ``(obs, reward, terminated, truncated, info)``, see the class docstring.
+
+        Integration: ``substeps`` semi-implicit Euler substeps -- the velocities by explicit
+        Euler, then the pose with the updated velocities and the substep's starting heading.
+        """
+        check_step(self.previous is not None, self.ended)
+        a = check_index("actions", actions, 4, shape=(self.num_envs,))
         tau = self.forces[a]
-        self._prev = self._observe()
+        self.previous = self._observe()
         h = DT / self.substeps
         for _ in range(self.substeps):
-            self.vel = self.vel + h * self.accelerations(self.vel, tau)
+            self.vel = self.vel + h * self._accelerations(self.vel, tau)
             psi = self.pose[:, 2]
             self.pose = self.pose + h * np.column_stack([self.vel[:, 0] * np.cos(psi), self.vel[:, 0] * np.sin(psi),
                                                          self.vel[:, 1]])
@@ -163,34 +229,34 @@ class URISBatch:
         self.t += 1
         dist, _ = self._observe()
         reward = np.where(dist <= RADIUS, 0.0, -1.0)
-        return self.observation(), reward, self.t >= EPISODE_STEPS
+        truncated = np.full(self.num_envs, self.ended)
+        return self.observation(), reward, np.zeros(self.num_envs, dtype=bool), truncated, {}
 
 
 class URISTargetFollowing(gym.Env):
-    """Gymnasium environment for one vehicle (the dynamics of :class:`URISBatch`)."""
+    """Gymnasium environment for one vehicle (the dynamics of :class:`URISBatch`); truncated at 500 steps.
+
+    Parameters as :class:`URISBatch`.  ``step`` before ``reset`` or after the episode was
+    truncated raises ``RuntimeError``.
+    """
 
     metadata = {"render_modes": []}
 
     def __init__(self, *, variant: str = "random", params: str = "corrected", surge_force: float = 60.0,
                  yaw_torque: float = 2.0):
-        self._kw = dict(variant=variant, params=params, surge_force=surge_force, yaw_torque=yaw_torque)
-        self._batch = URISBatch(1, **self._kw)
+        self._batch = URISBatch(1, variant=variant, params=params, surge_force=surge_force, yaw_torque=yaw_torque)
         high = np.array([1e3, np.pi, 1e3, 1e3])                     # finite bounds; observations are clipped to them
         self.observation_space = spaces.Box(np.array([0.0, -np.pi, -1e3, -1e3]), high, dtype=np.float64)
         self.action_space = spaces.Discrete(4)
-        self._ready = False
 
-    def reset(self, *, seed=None, options=None):
+    def reset(self, *, seed=None, options: dict | None = None):
         super().reset(seed=seed)
-        obs = self._batch.reset(self.np_random)
-        self._ready = True
+        obs, _ = self._batch.reset(seed=self.np_random)
         return np.clip(obs[0], self.observation_space.low, self.observation_space.high), {}
 
     def step(self, action):
-        if not self._ready:
-            raise RuntimeError("call reset() before step()")
-        if not self.action_space.contains(action):
-            raise ValueError(f"action must be 0, 1, 2 or 3; got {action!r}")
-        obs, r, over = self._batch.step(np.array([int(action)]))
+        check_step(self._batch.previous is not None, self._batch.ended)
+        a = check_index("action", action, 4, shape=())
+        obs, r, terminated, truncated, _ = self._batch.step(np.array([a]))
         obs = np.clip(obs[0], self.observation_space.low, self.observation_space.high)
-        return obs, float(r[0]), False, bool(over), {}
+        return obs, float(r[0]), bool(terminated[0]), bool(truncated[0]), {}

@@ -1,6 +1,8 @@
 r"""Compiled (numba) twin of :func:`course_lib.experiments.uris.episode_numpy`.
 
-Line for line the same arithmetic as the reference — (6.3)-(6.4) with Euler substeps,
+Line for line the same arithmetic as the reference — (6.3)-(6.4) with semi-implicit Euler
+substeps (the velocities by explicit Euler, then the pose with the updated velocities and the
+substep's starting heading, as :meth:`course_lib.envs.uris.URISBatch.step`),
 the observation, the 4-3-4 network's forward pass (5.3), the back-propagated score
 (5.4)-(5.6), the trace (5.2) and the update (5.7) — written per run and per scalar so
 that numba compiles it to a loop without temporary arrays.  Runs are independent, so
@@ -116,7 +118,8 @@ def episode_kernel(W1, b1, W2, b2, zW1, zb1, zW2, zb2, pose, vel, target, prev, 
                 for k in range(O):
                     s += e[k] * W2[r, k, j]
                 dh[j] = (1.0 - h[j] * h[j]) * s
-            # the vehicle: (6.3)-(6.4), Euler substeps
+            # the vehicle: (6.3)-(6.4), semi-implicit Euler substeps (velocities first, then the
+            # pose with the new velocities and the substep's starting heading psi)
             pd, pe = dist, err
             fx, fpsi = forces[u, 0], forces[u, 1]
             for _ in range(substeps):
@@ -139,17 +142,22 @@ def episode_kernel(W1, b1, W2, b2, zW1, zb1, zW2, zb2, pose, vel, target, prev, 
         total[r] = acc
 
 
-def episode_numba(net, z, batch, uniforms, *, alpha: float, beta: float, offset: float = 0.0):
-    """Drop-in replacement for :func:`~course_lib.experiments.uris.episode_numpy` (same arguments and result)."""
+def episode_numba(net, z: dict, batch, uniforms, *, alpha: float, beta: float, offset: float = 0.0) -> np.ndarray:
+    """Drop-in replacement for :func:`~course_lib.experiments.uris.episode_numpy` (same arguments and result).
+
+    The arguments are checked by :func:`~course_lib.experiments.uris.check_episode_args`; the
+    batch's state (pose, velocities, ``previous``, ``t``) advances by one whole episode.
+    """
+    from .uris import check_episode_args
+
+    net, z, batch, uniforms, alpha, beta, offset = check_episode_args(net, z, batch, uniforms, alpha, beta, offset)
     uniforms = np.ascontiguousarray(uniforms, dtype=float)
-    if uniforms.shape != (EPISODE_STEPS, batch.n):
-        raise ValueError(f"uniforms must have shape ({EPISODE_STEPS}, {batch.n}); got {uniforms.shape}")
     P = net.params
     dyn = np.array([[batch.p[d][c] for c in ("alpha", "beta", "gamma", "delta")] for d in ("surge", "yaw")])
-    prev = np.column_stack(batch._prev)
-    total = np.empty(batch.n)
+    prev = np.column_stack(batch.previous)
+    total = np.empty(batch.num_envs)
     episode_kernel(P["W1"], P["b1"], P["W2"], P["b2"], z["W1"], z["b1"], z["W2"], z["b2"], batch.pose, batch.vel,
-                   batch.target, prev, uniforms, batch.forces, dyn, float(alpha), float(beta), float(offset), int(batch.substeps), total)
-    batch._prev = (prev[:, 0].copy(), prev[:, 1].copy())
+                   batch.target, prev, uniforms, batch.forces, dyn, alpha, beta, offset, batch.substeps, total)
+    batch.previous = (prev[:, 0].copy(), prev[:, 1].copy())
     batch.t += EPISODE_STEPS
     return total
