@@ -76,3 +76,74 @@ def test_pendulum_torque_limit_holds_only_within_the_closed_form_angle():
     for _ in range(60):
         s, _, _ = body.step(s, -body.u_max * np.ones(2))
     assert s[0, 0] < hold - 0.01 and s[1, 0] > body.fail
+
+
+def test_bodies_share_one_interface_and_step_purely():
+    body, heli = Pendulum(), HoverModel()
+    s = body.sample_starts(5, rng=0)
+    assert s.shape == (5, 2) and (np.abs(s[:, 0]) <= 0.3).all() and (s[:, 1] == 0).all()
+    np.testing.assert_array_equal(body.sample_starts(5, rng=0), s)
+    s_copy = s.copy()
+    a, b = body.step(s, np.ones(5)), body.step(s, np.ones(5))
+    np.testing.assert_array_equal(a[0], b[0])
+    np.testing.assert_array_equal(s, s_copy)                                    # no hidden state, input untouched
+    assert heli.sample_starts(3, rng=1).shape == (3, 8)
+    lift = Weightlifter(T=0.1)
+    q, dq, tau = lift.step(np.zeros((2, 3)), np.zeros((2, 3)), np.full((2, 3), 1e3))
+    np.testing.assert_array_equal(tau, np.broadcast_to(lift.tau_max, (2, 3)))  # clipped to the limits
+    qs, taus, dq_end = lift.simulate(np.ones(12))
+    assert qs.shape == (6, 1, 3) and taus.shape == (5, 1, 3)
+
+
+@pytest.mark.parametrize("make, match", [
+    (lambda: Pendulum(length=0.0), "length"), (lambda: Pendulum(fail_angle=4.0), "fail_angle"),
+    (lambda: Pendulum(dt=float("nan")), "dt"), (lambda: Pendulum().step(np.zeros((2, 3)), np.zeros(2)), "s"),
+    (lambda: Pendulum().step(np.zeros((2, 2)), np.zeros(3)), "u"), (lambda: Pendulum().sample_starts(0), "n"),
+    (lambda: rbf_features(np.zeros(2)), "s"), (lambda: rbf_features(np.zeros((1, 2)), np.zeros(3)), "centres_phi"),
+    (lambda: balance_actor_critic(0), "n_episodes"), (lambda: balance_actor_critic(1, sigma=0.0), "sigma"),
+    (lambda: balance_actor_critic(1, gamma=1.5), "gamma"), (lambda: balance_actor_critic(1, beta=1.0), "beta"),
+    (lambda: balance_actor_critic(1, n_runs=2.5), "n_runs"), (lambda: balance_actor_critic(1, body="x"), "body"),
+    (lambda: HoverModel(attitude_lag=0.0), "attitude_lag"), (lambda: HoverModel(gust=-1.0), "gust"),
+    (lambda: HoverModel().step(np.zeros((2, 8)), (np.zeros(2),) * 2, np.zeros((2, 3))), "u"),
+    (lambda: HoverModel().step(np.zeros((2, 8)), (np.zeros(2),) * 3, np.zeros((2, 2))), "noise"),
+    (lambda: HoverModel().returns(np.zeros(8), np.zeros((2, 8)), np.zeros((2, 5, 3)), gamma=2.0), "gamma"),
+    (lambda: HoverModel().returns(np.zeros(8), np.zeros((2, 8)), np.zeros((3, 5, 3))), "noise"),
+    (lambda: HoverModel().trajectory(np.zeros(8), np.zeros(7), np.zeros((5, 3))), "start"),
+    (lambda: Weightlifter(masses=(1.0, 0.0, 1.0)), "masses"), (lambda: Weightlifter(dt=1.0, T=1.0), "T"),
+    (lambda: Weightlifter().gravity(np.zeros(3)), "q"), (lambda: Weightlifter().cost(np.zeros(11)), "params"),
+    (lambda: Weightlifter().simulate(np.full(12, np.nan)), "params"),
+    (lambda: simple_random_search(None, np.zeros(2), n_iters=1, sigma=1, sigma_min=0.1, decay=0.9, beta=0.5), "f"),
+    (lambda: simple_random_search(lambda t: t.sum(1), np.zeros(2), n_iters=1, sigma=1, sigma_min=0.1, decay=0.0,
+                                  beta=0.5), "decay"),
+    (lambda: simple_random_search(lambda t: t.sum(1), np.zeros(2), n_iters=1, sigma=1, sigma_min=0.1, decay=0.9,
+                                  beta=1.5), "beta"),
+    (lambda: simple_random_search(lambda t: np.full(len(t), np.nan), np.zeros(2), n_iters=1, sigma=1,
+                                  sigma_min=0.1, decay=0.9, beta=0.5), "NaN"),
+    (lambda: simple_random_search(lambda t: t.sum(), np.zeros(2), n_iters=1, sigma=1, sigma_min=0.1, decay=0.9,
+                                  beta=0.5), "f\\(theta\\)"),
+    (lambda: GaitSpeed(noise=-0.1), "noise"), (lambda: GaitSpeed().speed(np.zeros(11)), "theta"),
+    (lambda: finite_difference_pg(object(), np.zeros(12), n_iters=1), "objective"),
+    (lambda: finite_difference_pg(GaitSpeed(), np.zeros(12), n_iters=1, epsilon=np.zeros(12)), "epsilon"),
+    (lambda: finite_difference_pg(GaitSpeed(), np.zeros(12), n_iters=1, epsilon=np.ones(3)), "epsilon"),
+    (lambda: finite_difference_pg(GaitSpeed(), np.zeros(12), n_iters=1, eta=0.0), "eta"),
+    (lambda: finite_difference_pg(GaitSpeed(), np.zeros(12), n_iters=1, n_policies=0), "n_policies"),
+])
+def test_bad_arguments_are_named(make, match):
+    with pytest.raises((ValueError, TypeError), match=match):
+        make()
+
+
+def test_balance_divergence_is_reported_by_magnitude():
+    with pytest.raises(FloatingPointError, match="alpha_p"):
+        balance_actor_critic(1, n_runs=2, alpha_p=1e6, alpha_v=1e6, rng=0)   # large, not yet inf
+
+
+def test_public_functions_have_resolvable_type_hints():
+    import typing
+
+    for f in (Pendulum.__init__, Pendulum.sample_starts, Pendulum.step, rbf_features, balance_actor_critic,
+              HoverModel.__init__, HoverModel.sample_starts, HoverModel.controls, HoverModel.step,
+              HoverModel.returns, HoverModel.trajectory, Weightlifter.__init__, Weightlifter.gravity,
+              Weightlifter.step, Weightlifter.simulate, Weightlifter.cost, simple_random_search,
+              GaitSpeed.__init__, GaitSpeed.speed, GaitSpeed.measure, finite_difference_pg):
+        typing.get_type_hints(f)

@@ -14,45 +14,81 @@ perturbations of the current :math:`\theta`, every parameter independently moved
 within the three groups, :math:`A_{+}, A_0, A_{-}`; the adjustment is 0 if :math:`A_0` beats
 both, else :math:`A_{+} - A_{-}`; the adjustment vector is scaled to length ``eta`` (in units
 of :math:`\epsilon`) and added.  No model and no gradient formula — only noisy scores.
+
+**Interface** (as every body in :mod:`course_lib.robotics`): :class:`GaitSpeed` holds parameters
+and no state; ``speed`` is the pure noise-free objective and ``measure(theta, rng)`` one noisy
+evaluation of a batch.  Used by chapter 7.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from .._checks import check_array, check_int, check_real
 from ..rng import as_generator
 
 __all__ = ["GaitSpeed", "finite_difference_pg"]
 
 
 class GaitSpeed:
-    """Noisy synthetic walking speed of 12 parameters; ``speed(theta)`` is the noise-free value."""
+    """Noisy synthetic walking speed of 12 parameters; ``speed(theta)`` is the noise-free value.
+
+    Parameters
+    ----------
+    v_max : float
+        The best speed, > 0.
+    noise : float
+        Standard deviation of one measurement, >= 0.
+    seed : int
+        Fixes the landscape (``H`` and the optimum), >= 0: the "robot", not a run's randomness.
+    """
 
     n_params = 12
 
     def __init__(self, *, v_max: float = 0.45, noise: float = 0.01, seed: int = 2004):
-        g = np.random.default_rng(seed)                              # the "robot": fixed, not a run's randomness
+        v_max = check_real("v_max", v_max, low=0.0, low_open=True)
+        noise = check_real("noise", noise, low=0.0)
+        g = np.random.default_rng(check_int("seed", seed, low=0))     # the "robot": fixed, not a run's randomness
         A = g.standard_normal((12, 12))
         Q, _ = np.linalg.qr(A)
         self.H = Q @ np.diag(np.geomspace(0.05, 1.0, 12)) @ Q.T
         self.optimum = g.uniform(-1, 1, 12)
         self.v_max, self.noise = v_max, noise
 
-    def speed(self, theta):
-        d = np.asarray(theta, dtype=float) - self.optimum
+    def speed(self, theta) -> np.ndarray:
+        """Noise-free speed of parameters ``theta`` (..., 12), shape (...)."""
+        theta = check_array("theta", theta)
+        if theta.ndim == 0 or theta.shape[-1] != self.n_params:
+            raise ValueError(f"theta must have shape (..., {self.n_params}); got shape {theta.shape}")
+        d = theta - self.optimum
         return self.v_max * np.exp(-0.5 * np.einsum("...i,ij,...j->...", d, self.H, d))
 
-    def measure(self, theta, rng):
+    def measure(self, theta, rng=None) -> np.ndarray:
+        """One noisy measurement of each parameter vector in ``theta`` (..., 12), shape (...)."""
         v = self.speed(theta)
-        return v + self.noise * rng.standard_normal(np.shape(v))
+        return v + self.noise * as_generator(rng).standard_normal(np.shape(v))
 
 
 def finite_difference_pg(objective, theta0, *, n_iters: int, epsilon=0.1, n_policies: int = 15, eta: float = 2.0,
-                         n_runs: int = 1, rng=None):
-    """Kohl & Stone's method, ``n_runs`` at once; returns theta per iteration, shape (n_iters + 1, R, P)."""
+                         n_runs: int = 1, rng=None) -> np.ndarray:
+    """Kohl & Stone's method, ``n_runs`` at once; returns theta per iteration, shape (n_iters + 1, R, P).
+
+    ``objective`` has ``measure(theta (R, n, P), rng) -> scores (R, n)``; ``theta0`` (P,);
+    ``epsilon`` > 0 a scalar or (P,); ``n_policies >= 1`` trials per iteration; ``eta > 0``.
+    """
+    if not callable(getattr(objective, "measure", None)):
+        raise TypeError(f"objective must have a measure(theta, rng) method (e.g. GaitSpeed); "
+                        f"got {type(objective).__name__}")
+    theta0 = check_array("theta0", theta0, (None,))
+    n_iters, n_policies = check_int("n_iters", n_iters, low=0), check_int("n_policies", n_policies)
+    n_runs = check_int("n_runs", n_runs)
+    eta = check_real("eta", eta, low=0.0, low_open=True)
+    eps = check_array("epsilon", epsilon)
+    if eps.shape not in ((), theta0.shape) or not (eps > 0).all():
+        raise ValueError(f"epsilon must be a positive number or {theta0.shape} positive numbers; got {epsilon!r}")
     g = as_generator(rng)
-    theta = np.repeat(np.atleast_2d(np.asarray(theta0, dtype=float)), n_runs, axis=0)
+    theta = np.repeat(theta0[None], n_runs, axis=0)
     R, P = theta.shape
-    eps = np.broadcast_to(np.asarray(epsilon, dtype=float), (P,))
+    eps = np.broadcast_to(eps, (P,))
     path = [theta.copy()]
     for _ in range(n_iters):
         signs = g.integers(-1, 2, size=(R, n_policies, P))                    # -1, 0, +1 for each parameter
