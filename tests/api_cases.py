@@ -231,9 +231,9 @@ c("URISTargetFollowing.step", lambda: dict(action=1), obj=lambda: reset(uris_env
 c("URISBatch", lambda: dict(n_envs=2, variant="fixed", params="corrected", surge_force=60.0, yaw_torque=2.0,
                             substeps=2, half=20.0, max_steps=500, rng=0))
 c("URISBatch.observation", lambda: dict(), obj=uris_batch_reset)
-c("URISBatch.reset", lambda: dict(seed=0, options=None), obj=uris_batch)
+c("URISBatch.reset", lambda: dict(seed=0, options=None), obj=uris_batch, kinds={"seed": "seed"})
 c("URISBatch.set_target", lambda: dict(target=np.array([[1.0, 2.0], [0.0, -1.0]])), obj=uris_batch_reset)
-c("URISBatch.accelerations", lambda: dict(vel=np.zeros((2, 3)), tau=np.zeros((2, 2))), obj=uris_batch_reset)
+c("URISBatch.accelerations", lambda: dict(vel=np.zeros((2, 2)), tau=np.zeros((2, 2))), obj=uris_batch_reset)
 c("URISBatch.step", lambda: dict(actions=np.array([0, 3])), obj=uris_batch_reset, index={"actions": 4})
 c("uris.uris_parameters", lambda: dict(params="corrected"))
 
@@ -704,7 +704,7 @@ c("ppo.GaussianPolicy.sample", lambda: dict(obs=OBS(), rng=0), obj=gpolicy_c)
 c("ppo.Rollout.episode_returns", lambda: dict(), obj=rollout)
 c("PointRoutesBatch", lambda: dict(n_envs=2, max_speed=0.15, obstacle_radius=0.5, goal_radius=0.2, max_steps=5,
                                    rng=0))
-c("PointRoutesBatch.reset", lambda: dict(seed=0, options=None), obj=prb)
+c("PointRoutesBatch.reset", lambda: dict(seed=0, options=None), obj=prb, kinds={"seed": "seed"})
 c("PointRoutesBatch.step", lambda: dict(actions=np.array([[0.1, 0.0], [0.0, 0.1]])), obj=prb_reset)
 
 
@@ -720,7 +720,7 @@ def gym_batch_reset():
 
 
 c("GymVectorBatch", lambda: dict(env_id="Pendulum-v1", n_envs=2), kinds={"env_id": "choice"})
-c("GymVectorBatch.reset", lambda: dict(seed=0, options=None), obj=gym_batch)
+c("GymVectorBatch.reset", lambda: dict(seed=0, options=None), obj=gym_batch, kinds={"seed": "seed"})
 c("GymVectorBatch.step", lambda: dict(actions=np.array([[0.1], [0.0]])), obj=gym_batch_reset)
 c("GymVectorBatch.close_extras", lambda: dict(), obj=gym_batch)
 c("ppo.collect", lambda: dict(policy=gpolicy_c(), batch_env=prb(), max_steps=4, rng=0, references=(), r0=None,
@@ -806,7 +806,8 @@ c("helicopter.HoverModel", lambda: dict(dt=0.1, g=9.81, drag=0.3, attitude_lag=0
   {k: (0, None, False, False) for k in ("drag", "gust", "start_spread")})
 c("helicopter.HoverModel.sample_starts", lambda: dict(n=2, rng=0), obj=hover)
 c("helicopter.HoverModel.controls", lambda: dict(theta=HOVER_THETA(), x=hover_args()[1]), obj=hover)
-c("helicopter.HoverModel.step", lambda: dict(x=hover_args()[1], u=np.zeros((3, 2)), noise=np.zeros((2, 3))), obj=hover)
+c("helicopter.HoverModel.step", lambda: dict(x=hover_args()[1], u=(np.zeros(2), np.zeros(2), np.zeros(2)),
+                                            noise=np.zeros((2, 3))), obj=hover, kinds={"u": "object"})
 c("helicopter.HoverModel.returns", lambda: dict(theta=HOVER_THETA(), starts=hover_args()[1],
                                                 noise=np.zeros((2, 5, 3)), gamma=1.0), obj=hover)
 c("helicopter.HoverModel.trajectory", lambda: dict(theta=HOVER_THETA(), start=hover_args()[1][0],
@@ -934,7 +935,7 @@ c("experiments.uris.setting_seed", lambda: dict(seed=0, alpha=1e-5, beta=0.99, a
   low={"seed": 0}, kinds={"alphas": "skip", "betas": "skip"})
 c("experiments.uris.initial_network", lambda: dict(n_runs=2, rng=0, init_scale=0.1),
   ranges={"init_scale": (0, None, False, False)})
-c("experiments.uris.turn_drive_brake", lambda: dict(obs=uris_batch_reset().observation(), vel=np.zeros((2, 3)),
+c("experiments.uris.turn_drive_brake", lambda: dict(obs=uris_batch_reset().observation(), vel=np.zeros((2, 2)),
                                                     k=1.5), ranges={"k": (0, None, True, False)})
 c("experiments.uris.policy_statistics", lambda: dict(params=uris_net().params, batch=uris_batch_reset(), rng=0,
                                                      n_steps=3), kinds={"params": "object"})
