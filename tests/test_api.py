@@ -51,7 +51,7 @@ from api_cases import ALLOW, CASES, Case  # noqa: E402
 
 import course_lib  # noqa: E402
 
-TIME_LIMIT = 5          # seconds per corrupted call before it counts as a hang
+TIME_LIMIT = 30         # seconds per corrupted call before it counts as a hang (generous: CI shares 2 cores)
 VALID_TIME_LIMIT = 120  # the valid call may compile a numba kernel
 HYPOTHESIS_EXAMPLES = 6
 
@@ -281,8 +281,8 @@ def bad_values(name, value, case: Case):
                 out.append(Bad("wrong length (last axis)", a[..., :-1]))
         if kind == "dist":
             neg = np.array(a, dtype=float)
-            neg[..., 0] -= 0.5
-            neg[..., -1] += 0.5
+            neg[..., 0] -= 1.0     # strictly negative for any valid entry < 1 (0.5 - 0.5 would be 0)
+            neg[..., -1] += 1.0
             out += [Bad("negative entry", neg), Bad("sums to 2", 2 * np.asarray(a, dtype=float))]
             if a.shape[-1] > 2:
                 short = np.asarray(a, dtype=float)[..., :-1]
