@@ -23,32 +23,30 @@ name               shape             meaning
 ``std``            (..., d)          Gaussian standard deviations
 ``states``         (..., T)          visited states of one or more trajectories
 =================  ================  ==========================================
+
+Used by chapter 12 (and by :mod:`course_lib.social` and :mod:`course_lib.ppo`); tests in
+``tests/test_diversity.py``.
 """
 from __future__ import annotations
-
-import numbers
 
 import numpy as np
 from scipy.special import ndtr
 
+from ._checks import ArgumentTypeError, check_array, check_distribution, check_index, check_int
 from .mdp import FiniteMDP
 from .rng import as_generator
 
 __all__ = ["tv_distance", "gaussian_tv", "gaussian_tv_mc", "policy_distance", "uniqueness",
            "visitation_distribution", "trajectory_distance"]
 
-_ATOL = 1e-8
+#: Tolerance on a distribution's sum (the rows of a policy computed in floating point).
+_ATOL = 1e-6
 
 
 def _distributions(p, name):
-    p = np.asarray(p, dtype=float)
-    if p.ndim < 1 or p.shape[-1] < 1:
+    p = check_distribution(name, p, atol=_ATOL)
+    if p.shape[-1] < 1:
         raise ValueError(f"{name} must have a last axis of actions; got shape {p.shape}")
-    if not np.all(np.isfinite(p)) or np.any(p < -_ATOL):
-        raise ValueError(f"{name} must hold non-negative finite probabilities")
-    worst = np.max(np.abs(p.sum(axis=-1) - 1.0))
-    if worst > 1e-6:
-        raise ValueError(f"{name} must sum to 1 over its last axis (actions); off by up to {worst:.3g}")
     return p
 
 
@@ -61,21 +59,23 @@ def tv_distance(p, q) -> np.ndarray:
     p, q = _distributions(p, "p"), _distributions(q, "q")
     if p.shape[-1] != q.shape[-1]:
         raise ValueError(f"p and q must have the same number of actions; got {p.shape[-1]} and {q.shape[-1]}")
+    try:
+        np.broadcast_shapes(p.shape, q.shape)
+    except ValueError:
+        raise ValueError(f"p and q must broadcast over their leading axes; got shapes {p.shape} and {q.shape}") from None
     return 0.5 * np.abs(p - q).sum(axis=-1)
 
 
 def _gaussian_args(mu_p, mu_q, std):
-    mu_p, mu_q, std = (np.asarray(x, dtype=float) for x in (mu_p, mu_q, std))
+    mu_p, mu_q, std = check_array("mu_p", mu_p), check_array("mu_q", mu_q), check_array("std", std)
     try:
         shape = np.broadcast_shapes(mu_p.shape, mu_q.shape, std.shape)
     except ValueError:
         raise ValueError(f"means and std must broadcast; got shapes {mu_p.shape}, {mu_q.shape}, {std.shape}") from None
     if len(shape) < 1:
         raise ValueError("Gaussian arguments need a last axis of action dimensions")
-    if not (np.all(np.isfinite(mu_p)) and np.all(np.isfinite(mu_q))):
-        raise ValueError("Gaussian means must be finite")
-    if not np.all(np.isfinite(std)) or np.any(std <= 0):
-        raise ValueError("standard deviations must be positive and finite")
+    if np.any(std <= 0):
+        raise ValueError(f"std must be positive (standard deviations); got minimum {std.min()!r}")
     return mu_p, mu_q, std
 
 
@@ -104,8 +104,7 @@ def gaussian_tv_mc(mu_p, std_p, mu_q, std_q, n_samples: int = 10_000, rng=None):
     """
     mu_p, mu_q, std_p = _gaussian_args(mu_p, mu_q, std_p)
     std_q = _gaussian_args(mu_p, mu_q, std_q)[2]
-    if isinstance(n_samples, bool) or not isinstance(n_samples, numbers.Integral) or n_samples < 2:
-        raise ValueError(f"n_samples must be an integer >= 2; got {n_samples!r}")
+    n_samples = check_int("n_samples", n_samples, low=2)
     g = as_generator(rng)
     shape = np.broadcast_shapes(mu_p.shape, mu_q.shape, std_p.shape, std_q.shape)
     x = mu_p + std_p * g.standard_normal((n_samples, *shape))
@@ -118,38 +117,62 @@ def gaussian_tv_mc(mu_p, std_p, mu_q, std_q, n_samples: int = 10_000, rng=None):
 def _weights(rho, n_states):
     if rho is None:
         return np.full(n_states, 1.0 / n_states)
-    rho = np.asarray(rho, dtype=float)
+    rho = check_array("rho", rho)
     if rho.shape != (n_states,):
         raise ValueError(f"rho must have shape ({n_states},), one weight per state; got {rho.shape}")
-    if np.any(rho < 0) or abs(rho.sum() - 1) > 1e-6:
-        raise ValueError("rho must be a probability distribution over states (non-negative, sums to 1)")
-    return rho
+    return check_distribution("rho", rho, atol=_ATOL)
+
+
+def _policy(name, pi):
+    pi = _distributions(pi, name)
+    if pi.ndim != 2:
+        raise ValueError(f"{name} must have shape (S, A), one distribution per state; got shape {pi.shape}")
+    return pi
 
 
 def policy_distance(pi_i, pi_j, rho=None) -> float:
-    r"""Eq. (14): :math:`\sum_s \rho(s) D_{TV}(\pi_i(s), \pi_j(s))`; ``rho=None`` averages the rows (a state sample)."""
+    r"""Eq. (14): :math:`\sum_s \rho(s) D_{TV}(\pi_i(s), \pi_j(s))`; ``rho=None`` averages the rows (a state sample).
+
+    ``pi_i`` and ``pi_j`` have the same shape (S, A); ``rho`` (S,) is a distribution.
+    """
+    pi_i, pi_j = _policy("pi_i", pi_i), _policy("pi_j", pi_j)
+    if pi_i.shape != pi_j.shape:
+        raise ValueError(f"pi_i and pi_j must have the same shape (S, A); got {pi_i.shape} and {pi_j.shape}")
     d = tv_distance(pi_i, pi_j)
-    if d.ndim != 1:
-        raise ValueError(f"policies must have shape (S, A); got {np.shape(pi_i)} and {np.shape(pi_j)}")
     return float(_weights(rho, len(d)) @ d)
 
 
 def uniqueness(pi, references, rho=None) -> float:
-    r"""Eq. (15): :math:`U(\theta\mid\Theta_{ref}) = \min_j \bar D^\rho_{TV}(\theta, \theta_j)`."""
-    references = list(references)
-    if not references:
+    r"""Eq. (15): :math:`U(\theta\mid\Theta_{ref}) = \min_j \bar D^\rho_{TV}(\theta, \theta_j)`.
+
+    ``references`` is decided by shape: one reference policy of ``pi``'s shape (S, A), a
+    stack of shape (n_refs, S, A), or a list of (S, A) policies.  Anything else is an error
+    (in particular one reference is never read as a list of its rows).
+    """
+    pi = _policy("pi", pi)
+    if isinstance(references, (list, tuple)) and len(references) == 0:
         raise ValueError("uniqueness needs at least one reference policy; the reference set is empty")
-    return min(policy_distance(pi, ref, rho) for ref in references)
+    refs = check_array("references", references)
+    if refs.shape == pi.shape:
+        refs = refs[None]
+    elif refs.ndim != 3 or refs.shape[1:] != pi.shape:
+        raise ValueError(f"references must be one policy of pi's shape {pi.shape}, a stack of shape "
+                         f"(n_refs, {pi.shape[0]}, {pi.shape[1]}) or a list of such policies; got shape {refs.shape}")
+    if len(refs) == 0:
+        raise ValueError("uniqueness needs at least one reference policy; the reference set is empty")
+    return min(policy_distance(pi, ref, rho) for ref in refs)
 
 
 def visitation_distribution(mdp: FiniteMDP, pi, mu0, horizon: int) -> np.ndarray:
     r""":math:`\rho_\theta(s) = \frac1T\sum_{t=0}^{T-1}\Pr(s_t = s)` — the state distribution of Theorem 4.3; shape (S,)."""
-    if isinstance(horizon, bool) or not isinstance(horizon, numbers.Integral) or horizon < 1:
-        raise ValueError(f"horizon must be a positive integer; got {horizon!r}")
+    if not isinstance(mdp, FiniteMDP):
+        raise ArgumentTypeError(f"mdp must be a FiniteMDP; got {type(mdp).__name__}")
+    horizon = check_int("horizon", horizon)
     P_pi = np.einsum("sa,sat->st", mdp.check_policy(pi), mdp.P)
-    d = np.asarray(mu0, dtype=float)
+    d = check_array("mu0", mu0)
     if d.shape != (mdp.n_states,):
         raise ValueError(f"mu0 must have shape ({mdp.n_states},); got {d.shape}")
+    d = check_distribution("mu0", d, atol=_ATOL)
     total = np.zeros(mdp.n_states)
     for _ in range(int(horizon)):
         total += d
@@ -164,12 +187,12 @@ def trajectory_distance(states, pi, pi_ref) -> np.ndarray:
     result (...) has expectation :math:`\bar D^{\rho_\theta}_{TV}` with :math:`\rho_\theta` from
     :func:`visitation_distribution`, since :math:`\mathbb E\,\frac1T\sum_t f(s_t) = \sum_s \rho_\theta(s) f(s)`.
     """
+    pi, pi_ref = _policy("pi", pi), _policy("pi_ref", pi_ref)
+    if pi.shape != pi_ref.shape:
+        raise ValueError(f"pi and pi_ref must have the same shape (S, A); got {pi.shape} and {pi_ref.shape}")
     per_state = tv_distance(pi, pi_ref)
-    if per_state.ndim != 1:
-        raise ValueError(f"policies must have shape (S, A); got {np.shape(pi)} and {np.shape(pi_ref)}")
-    states = np.asarray(states)
-    if not np.issubdtype(states.dtype, np.integer) or states.ndim < 1:
-        raise ValueError("states must be an integer array with a last axis of time steps")
-    if states.min() < 0 or states.max() >= len(per_state):
-        raise ValueError(f"states must be in 0..{len(per_state) - 1}")
+    if np.ndim(states) < 1 or np.shape(states)[-1] < 1:
+        raise ValueError(f"states must be an integer array with a last axis of time steps (T >= 1); got shape "
+                         f"{np.shape(states)}")
+    states = check_index("states", states, len(per_state))
     return per_state[states].mean(axis=-1)

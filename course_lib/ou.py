@@ -24,14 +24,19 @@ time of 0 from :math:`x = \tilde s_0 > 0` has density and mean
                     e^{u^2/2}\, du = \sqrt{\frac{\pi}{2}} \int_0^x \operatorname{erfcx}\frac{y}{\sqrt2}\, dy
 
 (the talk's eq. 10 prints the exponent without its minus sign; eq. 11 is right, and the
-``erfcx`` form evaluates it without overflow).  The book's OU chapter derives and
-checks each of these.
+``erfcx`` form evaluates it without overflow).  The book's OU chapter (chapter 11) derives and
+checks each of these; tests in ``tests/test_ou.py``.
+
+The Euler–Maruyama recursion :math:`s_{k+1} = (1 - \epsilon\Delta t) s_k + \dots` is stable only
+for :math:`\epsilon\Delta t < 2` (the factor's modulus below 1); :func:`simulate_ou` and
+:func:`hitting_times_monitored` refuse larger steps.
 """
 from __future__ import annotations
 
 import numpy as np
 from scipy import integrate, special
 
+from ._checks import check_array, check_int, check_real
 from .rng import as_generator
 
 __all__ = ["simulate_ou", "first_hitting_times", "hitting_times_monitored", "normalise", "fht_density", "fht_cdf", "fht_quantile", "mean_fht",
@@ -39,10 +44,23 @@ __all__ = ["simulate_ou", "first_hitting_times", "hitting_times_monitored", "nor
 
 
 def _positive(name, x):
-    x = np.asarray(x, dtype=float)
+    x = check_array(name, x, finite=False)
     if not np.all(np.isfinite(x)) or np.any(x <= 0):
         raise ValueError(f"{name} must be positive and finite; got {x if x.ndim == 0 else x[(~np.isfinite(x)) | (x <= 0)][:3]}")
     return x
+
+
+def _euler_maruyama(s0, g, eps, sigma, dt, n_steps, n_paths):
+    """The checked settings of an Euler–Maruyama simulation (floats and ints), stability included."""
+    s0, g = check_real("s0", s0), check_real("g", g)
+    eps = check_real("eps", eps)
+    if eps < 0:
+        raise ValueError(f"eps (goal awareness) must be >= 0; got {eps}")
+    sigma, dt = float(_positive("sigma", check_real("sigma", sigma))), float(_positive("dt", check_real("dt", dt)))
+    if not eps * dt < 2:
+        raise ValueError(f"eps * dt must be < 2 for the Euler-Maruyama recursion to be stable "
+                         f"(|1 - eps dt| < 1); got eps * dt = {eps * dt:g}: reduce dt below {2 / eps:g}")
+    return s0, g, eps, sigma, dt, check_int("n_steps", n_steps), check_int("n_paths", n_paths)
 
 
 def simulate_ou(s0, g, eps, sigma, *, dt: float, n_steps: int, n_paths: int = 1, rng=None) -> np.ndarray:
@@ -55,14 +73,7 @@ def simulate_ou(s0, g, eps, sigma, *, dt: float, n_steps: int, n_paths: int = 1,
     ndarray, shape (n_paths, n_steps + 1)
         Column 0 is ``s0``.
     """
-    if eps < 0:
-        raise ValueError(f"eps (goal awareness) must be >= 0; got {eps}")
-    _positive("sigma", sigma)
-    _positive("dt", dt)
-    if isinstance(n_steps, bool) or int(n_steps) != n_steps or n_steps < 1:
-        raise ValueError(f"n_steps must be a positive integer; got {n_steps!r}")
-    if isinstance(n_paths, bool) or int(n_paths) != n_paths or n_paths < 1:
-        raise ValueError(f"n_paths must be a positive integer; got {n_paths!r}")
+    s0, g, eps, sigma, dt, n_steps, n_paths = _euler_maruyama(s0, g, eps, sigma, dt, n_steps, n_paths)
     noise = as_generator(rng).standard_normal((int(n_paths), int(n_steps)))
     s = np.empty((int(n_paths), int(n_steps) + 1))
     s[:, 0] = s0
@@ -78,7 +89,9 @@ def first_hitting_times(paths, g, dt: float) -> np.ndarray:
     Monitoring only at multiples of ``dt`` misses crossings between grid points, so this
     overestimates :math:`\\tau`; the bias shrinks like :math:`\\sqrt{\\Delta t}`.
     """
-    paths = np.asarray(paths, dtype=float)
+    paths = check_array("paths", paths, shape=(None, None))
+    g = check_real("g", g)
+    dt = float(_positive("dt", check_real("dt", dt)))
     below = paths[:, 1:] <= g
     hit = below.any(axis=1)
     first = np.argmax(below, axis=1) + 1
@@ -97,13 +110,14 @@ def hitting_times_monitored(s0, g, eps, sigma, *, dt: float, n_steps: int, n_pat
     dict
         ``{m: ndarray (n_paths,)}`` of hitting times (``inf`` where no hit by ``n_steps*dt``).
     """
-    if eps < 0:
-        raise ValueError(f"eps (goal awareness) must be >= 0; got {eps}")
-    _positive("sigma", sigma)
-    _positive("dt", dt)
-    strides = tuple(int(m) for m in strides)
-    if not strides or min(strides) < 1:
-        raise ValueError(f"strides must be positive integers; got {strides}")
+    s0, g, eps, sigma, dt, n_steps, n_paths = _euler_maruyama(s0, g, eps, sigma, dt, n_steps, n_paths)
+    try:
+        strides = tuple(strides)
+    except TypeError:
+        raise ValueError(f"strides must be a sequence of positive integers; got {strides!r}") from None
+    if not strides:
+        raise ValueError("strides must be positive integers; got none")
+    strides = tuple(check_int("strides", m) for m in strides)
     g_rng = as_generator(rng)
     s = np.full(int(n_paths), float(s0))
     tau = {m: np.full(int(n_paths), np.inf) for m in strides}
@@ -121,14 +135,23 @@ def normalise(s0, g, eps, sigma):
     """Eq. (8): the normalised start :math:`\\tilde s_0 = \\sqrt{2\\epsilon}(s_0 - g)/\\sigma` and time scale :math:`1/\\epsilon`."""
     eps = _positive("eps", eps)
     sigma = _positive("sigma", sigma)
-    return np.sqrt(2 * eps) * (np.asarray(s0, float) - g) / sigma, 1.0 / eps
+    s0, g = check_array("s0", s0), check_array("g", g)
+    return np.sqrt(2 * eps) * (s0 - g) / sigma, 1.0 / eps
 
 
 def _check_x(x):
-    x = np.asarray(x, dtype=float)
+    x = check_array("s0", x, finite=False)
     if np.any(~np.isfinite(x)) or np.any(x <= 0):
         raise ValueError("the normalised start s0 must be positive and finite (the process starts above the goal)")
     return x
+
+
+def _times(t):
+    """Times as a float array; NaN refused (+inf is a time at which the density is 0 and the cdf 1)."""
+    t = check_array("t", t, finite=False)
+    if np.isnan(t).any():
+        raise ValueError(f"t must not be NaN; got {int(np.isnan(t).sum())} NaN entries")
+    return t
 
 
 def fht_density(t, s0):
@@ -138,7 +161,7 @@ def fht_density(t, s0):
     small or large ``t`` and ``s0``; ``t <= 0`` gives 0.
     """
     x = _check_x(s0)
-    t = np.asarray(t, dtype=float)
+    t = _times(t)
     tt = np.where(t > 0, t, 1.0)
     one_minus = -np.expm1(-2 * tt)                        # 1 - e^{-2t}
     ratio = np.exp(-2 * tt) / one_minus                   # e^{-2t}/(1 - e^{-2t}), no overflow for large t
@@ -149,7 +172,7 @@ def fht_density(t, s0):
 def fht_cdf(t, s0):
     """:math:`\\Pr\\{\\tilde\\tau \\le t\\} = \\operatorname{erfc}\\big(x / \\sqrt{2(e^{2t}-1)}\\big)` (time-changed Brownian motion)."""
     x = _check_x(s0)
-    t = np.asarray(t, dtype=float)
+    t = _times(t)
     tt = np.where(t > 0, t, 1.0)
     # e^{2t} - 1 = e^{2t}(1 - e^{-2t}); erfc(x e^{-t} / sqrt(2(1 - e^{-2t}))) avoids overflow for large t
     return np.where(t > 0, special.erfc(x * np.exp(-tt) / np.sqrt(2 * -np.expm1(-2 * tt))), 0.0)
@@ -164,7 +187,7 @@ def fht_quantile(q, s0):
     change :math:`\tilde\tau = \frac12\ln(1 + U)`).  ``q`` in (0, 1).
     """
     x = _check_x(s0)
-    q = np.asarray(q, dtype=float)
+    q = check_array("q", q, finite=False)
     if np.any(~(q > 0)) or np.any(~(q < 1)):
         raise ValueError("q must lie strictly between 0 and 1")
     z = special.erfcinv(q)
@@ -187,4 +210,4 @@ def mean_fht_original(s0, g, eps, sigma):
 def fht_density_original(t, s0, g, eps, sigma):
     """Density of :math:`\\tau` in original units: :math:`\\epsilon\\, p(\\epsilon t)`."""
     x, scale = normalise(s0, g, eps, sigma)
-    return fht_density(np.asarray(t, float) / scale, x) / scale
+    return fht_density(_times(t) / scale, x) / scale

@@ -21,7 +21,8 @@ and reads three methods as three classical ways of handling it:
   (the halving is the analogue of the talk's termination; the barrier gradient itself is the
   direct solution the talk sets aside).
 
-:class:`BanditToy` is the two-parameter problem on which the chapter draws all of them.
+:class:`BanditToy` is the two-parameter problem on which the chapter draws all of them
+(chapter 12; tests in ``tests/test_social.py``).
 """
 from __future__ import annotations
 
@@ -30,24 +31,24 @@ import numbers
 import numpy as np
 from scipy.optimize import linprog
 
+from ._checks import (ArgumentTypeError, check_array, check_bool, check_choice, check_finite_state, check_int,
+                      check_real)
 from .diversity import tv_distance
+from .sampling import softmax
 
 __all__ = ["wsr_direction", "penalty_direction", "tnb_direction", "feasible_direction_lp", "barrier_direction",
            "interior_step", "BanditToy", "ascend"]
 
 
 def _grads(grad_f, grad_g):
-    u, v = np.asarray(grad_f, dtype=float), np.asarray(grad_g, dtype=float)
-    if u.ndim != 1 or u.shape != v.shape:
+    u, v = check_array("grad_f", grad_f), check_array("grad_g", grad_g)
+    if u.ndim != 1 or u.shape != v.shape or u.size == 0:
         raise ValueError(f"grad_f and grad_g must be vectors of the same length; got shapes {u.shape} and {v.shape}")
-    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(v))):
-        raise ValueError("gradients must be finite")
     return u, v
 
 
 def _check_alpha(alpha):
-    if not isinstance(alpha, numbers.Real) or not 0 < alpha <= 1:
-        raise ValueError(f"alpha must lie in (0, 1]; got {alpha!r}")
+    alpha = check_real("alpha", alpha, low=0, high=1, low_open=True)
     return (1.0 - alpha) / alpha
 
 
@@ -68,6 +69,7 @@ def wsr_direction(grad_f, grad_g, alpha: float) -> np.ndarray:
 def penalty_direction(grad_f, grad_g, g_value: float, alpha: float) -> np.ndarray:
     r"""Gradient of the penalty objective (16), :math:`f + \frac{1-\alpha}{\alpha}\min\{g, 0\}`."""
     u, v = _grads(grad_f, grad_g)
+    g_value = check_real("g_value", g_value)
     return u + _check_alpha(alpha) * v * (g_value < 0)
 
 
@@ -88,6 +90,7 @@ def tnb_direction(grad_f, grad_g, *, as_printed: bool = False) -> np.ndarray:
     marked ``# step k``.
     """
     u, v = _grads(grad_f, grad_g)                    # step 1
+    as_printed = check_bool("as_printed", as_printed)
     nu, nv = np.linalg.norm(u), np.linalg.norm(v)
     if nu == 0 or nv == 0:
         raise ValueError("the bisector needs two non-zero gradients")
@@ -105,6 +108,7 @@ def feasible_direction_lp(grad_f, grad_g, active: bool = True):
     exactly when the optimum is positive).
     """
     u, v = _grads(grad_f, grad_g)
+    active = check_bool("active", active)
     n = len(u)
     rows = [np.append(-u, 1.0)] + ([np.append(-v, 1.0)] if active else [])
     res = linprog(c=np.append(np.zeros(n), -1.0), A_ub=np.array(rows), b_ub=np.zeros(len(rows)),
@@ -117,10 +121,10 @@ def feasible_direction_lp(grad_f, grad_g, active: bool = True):
 def barrier_direction(grad_f, grad_g, g_value: float, alpha: float) -> np.ndarray:
     r"""Gradient of the barrier objective (24) in the simplified form :math:`f + \alpha\log g`; needs :math:`g > 0`."""
     u, v = _grads(grad_f, grad_g)
+    g_value = check_real("g_value", g_value)
     if not g_value > 0:
         raise ValueError(f"the log barrier is defined only inside the feasible region (g > 0); got g = {g_value}")
-    if not alpha > 0:
-        raise ValueError(f"alpha must be positive; got {alpha}")
+    alpha = check_real("alpha", alpha, low=0, low_open=True)
     return u + alpha / g_value * v
 
 
@@ -140,32 +144,31 @@ class BanditToy:
 
     def __init__(self, rewards=(1.0, 0.8, 0.0), reference_logits=(4.0, 0.0, 0.0), r0: float = 0.5,
                  weight_decay: float = 0.01):
-        self.rewards = np.asarray(rewards, dtype=float)
-        if self.rewards.shape != (3,):
-            raise ValueError(f"rewards must have 3 entries; got shape {self.rewards.shape}")
-        self.reference = self._softmax(np.asarray(reference_logits, dtype=float))
-        if not 0 < r0 < 1:
-            raise ValueError(f"r0 must lie in (0, 1); got {r0}")
-        self.r0 = float(r0)
-        if not weight_decay >= 0:
-            raise ValueError(f"weight_decay must be >= 0; got {weight_decay}")
-        self.weight_decay = float(weight_decay)
+        self.rewards = check_array("rewards", rewards, shape=(3,))
+        self.reference = softmax(check_array("reference_logits", reference_logits, shape=(3,)))
+        self.r0 = check_real("r0", r0, low=0, high=1, low_open=True, high_open=True)
+        self.weight_decay = check_real("weight_decay", weight_decay, low=0)
 
     @staticmethod
-    def _softmax(z):
-        e = np.exp(z - z.max(axis=-1, keepdims=True))
-        return e / e.sum(axis=-1, keepdims=True)
+    def _theta(theta, name: str = "theta", point: bool = False) -> np.ndarray:
+        """``theta`` as a finite array of shape (..., 2) (exactly (2,) if ``point``)."""
+        theta = check_array(name, theta)
+        if (theta.shape != (2,)) if point else (theta.ndim < 1 or theta.shape[-1] != 2):
+            raise ValueError(f"{name} must have shape {'(2,)' if point else '(..., 2)'}; got shape {theta.shape}")
+        return theta
 
     def policy(self, theta) -> np.ndarray:
         """Action probabilities, shape (..., 3) for ``theta`` of shape (..., 2)."""
-        theta = np.asarray(theta, dtype=float)
-        return self._softmax(np.concatenate([theta, np.zeros(theta.shape[:-1] + (1,))], axis=-1))
+        theta = self._theta(theta)
+        return softmax(np.concatenate([theta, np.zeros(theta.shape[:-1] + (1,))], axis=-1))
 
     def f(self, theta):
-        theta = np.asarray(theta, dtype=float)
+        """The task objective, shape (...) for ``theta`` (..., 2)."""
+        theta = self._theta(theta)
         return self.policy(theta) @ self.rewards - 0.5 * self.weight_decay * (theta ** 2).sum(axis=-1)
 
     def g(self, theta):
+        """The constraint :math:`D_{TV}(\\pi_\\theta, \\pi_{ref}) - r_0`, shape (...) for ``theta`` (..., 2)."""
         return tv_distance(self.policy(theta), self.reference) - self.r0
 
     def _jacobian(self, theta):
@@ -173,9 +176,13 @@ class BanditToy:
         return (np.diag(p) - np.outer(p, p))[:, :2]
 
     def grad_f(self, theta) -> np.ndarray:
-        return self._jacobian(theta).T @ self.rewards - self.weight_decay * np.asarray(theta, dtype=float)
+        """Exact gradient of :meth:`f` at one point ``theta`` (2,)."""
+        theta = self._theta(theta, point=True)
+        return self._jacobian(theta).T @ self.rewards - self.weight_decay * theta
 
     def grad_g(self, theta) -> np.ndarray:
+        """Exact gradient of :meth:`g` at one point ``theta`` (2,)."""
+        theta = self._theta(theta, point=True)
         return 0.5 * self._jacobian(theta).T @ np.sign(self.policy(theta) - self.reference)
 
     def _state(self, theta):
@@ -184,7 +191,7 @@ class BanditToy:
         The same expressions as :meth:`grad_f`, :meth:`grad_g` and :meth:`g` (so the same floats);
         :func:`ascend` calls it at every step.
         """
-        p = self._softmax(np.concatenate([theta, [0.0]]))
+        p = softmax(np.concatenate([theta, [0.0]]))
         jac = (np.diag(p) - np.outer(p, p))[:, :2]
         return (jac.T @ self.rewards - self.weight_decay * theta, 0.5 * jac.T @ np.sign(p - self.reference),
                 0.5 * np.abs(p - self.reference).sum(axis=-1) - self.r0)
@@ -206,7 +213,12 @@ def interior_step(problem: BanditToy, theta, lr: float, alpha: float, max_halvin
     marked ``# step k``.  :func:`ascend` (``method="ipd"``) calls it with the barrier weight
     :math:`\alpha_k = \alpha\,\text{decay}^k`.
     """
-    theta = np.asarray(theta, dtype=float)
+    if not isinstance(problem, BanditToy):
+        raise ArgumentTypeError(f"problem must be a BanditToy; got {type(problem).__name__}")
+    theta = problem._theta(theta, point=True)
+    lr = check_real("lr", lr, low=0, low_open=True)
+    alpha = check_real("alpha", alpha, low=0, low_open=True)
+    max_halvings = check_int("max_halvings", max_halvings, low=0)
     gv = float(problem.g(theta))                     # step 1
     if not gv > 0:
         raise ValueError("interior_step must start strictly inside the feasible region (g > 0)")
@@ -232,12 +244,16 @@ def ascend(problem: BanditToy, method: str, theta0, n_steps: int = 400, lr: floa
     fixed ``alpha``) or ``"ipd"`` (:func:`interior_step`, the barrier with
     :math:`\alpha_k = \alpha\,\text{decay}^k \to 0`, never leaving the feasible region).
     """
-    methods = ("task", "wsr", "penalty", "tnb", "lp", "barrier", "ipd")
-    if method not in methods:
-        raise ValueError(f"method must be one of {methods}; got {method!r}")
-    if not isinstance(active_tol, numbers.Real) or np.isnan(active_tol):
-        raise ValueError(f"active_tol must be a real number; got {active_tol!r}")
-    theta = np.array(theta0, dtype=float)
+    if not isinstance(problem, BanditToy):
+        raise ArgumentTypeError(f"problem must be a BanditToy; got {type(problem).__name__}")
+    check_choice("method", method, ("task", "wsr", "penalty", "tnb", "lp", "barrier", "ipd"))
+    theta = problem._theta(theta0, "theta0", point=True).copy()    # the initial point, checked on its own
+    n_steps = check_int("n_steps", n_steps, low=0)
+    lr = check_real("lr", lr, low=0, low_open=True)
+    alpha = check_real("alpha", alpha, low=0, high=1 if method in ("wsr", "penalty") else None, low_open=True)
+    decay = check_real("decay", decay, low=0, high=1, low_open=True)
+    if isinstance(active_tol, (bool, np.bool_)) or not isinstance(active_tol, numbers.Real) or np.isnan(active_tol):
+        raise ArgumentTypeError(f"active_tol must be a real number (inf allowed); got {active_tol!r}")
     path = [theta.copy()]
     for k in range(n_steps):
         u, v, gv = problem._state(theta)
@@ -258,5 +274,6 @@ def ascend(problem: BanditToy, method: str, theta0, n_steps: int = 400, lr: floa
             else:
                 d = barrier_direction(u, v, max(gv, 1e-12), alpha)
             theta = theta + lr * d
+        check_finite_state(theta[None], step=k, learner=f"ascend ({method})", cause="reduce the step size lr")
         path.append(theta.copy())
     return np.array(path)

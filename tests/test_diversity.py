@@ -83,7 +83,7 @@ def test_bad_inputs():
         dv.uniqueness(np.full((2, 2), 0.5), [])
     with pytest.raises(ValueError, match="rho must have shape"):
         dv.policy_distance(np.full((2, 2), 0.5), np.full((2, 2), 0.5), rho=[1.0])
-    with pytest.raises(ValueError, match="probability distribution"):
+    with pytest.raises(ValueError, match="rho must sum to 1"):
         dv.policy_distance(np.full((2, 2), 0.5), np.full((2, 2), 0.5), rho=[0.7, 0.7])
     with pytest.raises(ValueError, match="positive"):
         dv.gaussian_tv([0.0], [1.0], [0.0])
@@ -91,7 +91,37 @@ def test_bad_inputs():
         dv.gaussian_tv([0.0, 0.0], [1.0, 1.0, 1.0], [1.0])
     with pytest.raises(ValueError, match="n_samples"):
         dv.gaussian_tv_mc([0.0], [1.0], [0.0], [1.0], n_samples=1)
-    with pytest.raises(ValueError, match="states must be in"):
+    with pytest.raises(ValueError, match="states must be integer index"):
         dv.trajectory_distance(np.array([[0, 9]]), np.full((2, 2), 0.5), np.full((2, 2), 0.5))
     with pytest.raises(ValueError, match="horizon"):
         dv.visitation_distribution(chain_mdp(), np.full((4, 2), 0.5), np.eye(4)[0], 0)
+
+
+def test_one_reference_given_as_an_array_is_one_reference():
+    # the old code iterated over the rows of a single (S, A) array and returned 0.50
+    pi = np.array([[1.0, 0.0], [0.0, 1.0]])
+    ref = np.array([[0.25, 0.75], [0.75, 0.25]])
+    assert dv.uniqueness(pi, ref) == pytest.approx(0.75)
+    assert dv.uniqueness(pi, [ref]) == pytest.approx(0.75)
+    assert dv.uniqueness(pi, np.stack([ref, pi])) == 0.0             # a stack (n_refs, S, A): the nearest
+    with pytest.raises(ValueError, match="references must be one policy"):
+        dv.uniqueness(pi, ref[0])
+    with pytest.raises(ValueError, match="references must be one policy"):
+        dv.uniqueness(pi, np.full((2, 3), 1 / 3))
+
+
+def test_more_bad_inputs():
+    with pytest.raises(ValueError, match="states must be integer index"):
+        dv.trajectory_distance(np.array([[0, -1]]), np.full((2, 2), 0.5), np.full((2, 2), 0.5))   # -1 is refused
+    with pytest.raises(TypeError, match="states"):
+        dv.trajectory_distance(np.array([[0.0, 1.0]]), np.full((2, 2), 0.5), np.full((2, 2), 0.5))
+    with pytest.raises(ValueError, match="pi_i and pi_j must have the same shape"):
+        dv.policy_distance(np.full((2, 2), 0.5), np.full((3, 2), 0.5))
+    with pytest.raises(ValueError, match="mu0 must sum to 1"):
+        dv.visitation_distribution(chain_mdp(), np.full((4, 2), 0.5), 2 * np.eye(4)[0], 3)
+    with pytest.raises(TypeError, match="horizon"):
+        dv.visitation_distribution(chain_mdp(), np.full((4, 2), 0.5), np.eye(4)[0], 2.5)
+    with pytest.raises(ValueError, match="mu_p must be finite"):
+        dv.gaussian_tv([np.nan], [0.0], [1.0])
+    with pytest.raises(TypeError, match="n_samples"):
+        dv.gaussian_tv_mc([0.0], [1.0], [0.0], [1.0], n_samples=2.5)

@@ -136,3 +136,58 @@ def test_gym_vector_batch_runs_the_same_ppo():
     assert res.policy.net.n_in == 3 and res.returns.shape == (2,)
     ro = ppo.collect(res.policy, env, 5, np.random.default_rng(0))
     assert ro.obs.shape == (5, 2, 3) and ro.act.shape == (5, 2, 1)
+
+
+def test_config_builds_and_validates_the_settings():
+    a = ppo.train_ppo(2, rng=3, n_envs=8, epochs=2)
+    b = ppo.train_ppo(ppo.PPOConfig(n_iters=2, n_envs=8, epochs=2), rng=3)
+    np.testing.assert_array_equal(a.returns, b.returns)
+    assert a.config == b.config and a.config.n_envs == 8
+    with pytest.raises(ValueError, match="gamma must satisfy 0 <= gamma <= 1"):
+        ppo.PPOConfig(gamma=1.5)
+    with pytest.raises(ValueError, match="clip"):
+        ppo.PPOConfig(clip=1.0)
+    with pytest.raises(TypeError, match="learning_rate"):
+        ppo.train_ppo(2, learning_rate=1e-3)
+    with pytest.raises(TypeError, match="batch_env"):
+        ppo.train_ppo(2, batch_env=object())
+
+
+def test_adam_refuses_beta_of_one_and_bad_gradients():
+    with pytest.raises(ValueError, match="beta2"):
+        Adam(beta2=1.0)                                   # the bias correction 1 - beta2^t would be 0: NaN
+    with pytest.raises(ValueError, match="beta1"):
+        Adam(beta1=-0.1)
+    opt = Adam(0.1)
+    with pytest.raises(ValueError, match=r"grads\['x'\] must have shape"):
+        opt.step({"x": np.zeros(2)}, {"x": np.zeros(3)})
+    with pytest.raises(ValueError, match="keys"):
+        opt.step({"x": np.zeros(2)}, {"y": np.zeros(2)})
+
+
+def test_divergence_by_magnitude_names_the_step_size():
+    with pytest.raises(FloatingPointError, match="reduce lr"):
+        ppo.train_ppo(2, lr=1e13, n_envs=8, rng=0)
+
+
+def test_policy_rollout_and_gae_bad_inputs():
+    pol = ppo.GaussianPolicy(2, 2, 4, rng=0)
+    with pytest.raises(ValueError, match=r"mu and act must both have shape \(N, 2\)"):
+        pol.log_prob(np.zeros((3, 2)), np.zeros((3, 1)))
+    with pytest.raises(ValueError, match="x must be finite"):
+        pol.mean(np.array([[np.nan, 0.0]]))
+    with pytest.raises(TypeError, match="batch_env"):
+        ppo.collect(pol, "PointRoutes", 5)
+    with pytest.raises(ValueError, match="r0"):
+        ppo.collect(pol, PointRoutesBatch(2), 5, 0, r0=0.5)          # IPD without references
+    with pytest.raises(ValueError, match="observations"):
+        ppo.collect(ppo.GaussianPolicy(3, 2, 4), PointRoutesBatch(2), 5, 0)
+    with pytest.raises(ValueError, match="references must hold at least one"):
+        ppo.intrinsic_reward(pol, [], np.zeros((2, 2)))
+    with pytest.raises(ValueError, match=r"values must have shape \(2, 3\)"):
+        ppo.gae(np.zeros((2, 3)), np.zeros((3, 2)), np.zeros(3), np.ones((2, 3), bool), np.zeros((2, 3), bool))
+    with pytest.raises(TypeError, match="alive must be a boolean array"):
+        ppo.gae(np.zeros((2, 3)), np.zeros((2, 3)), np.zeros(3), np.ones((2, 3)), np.zeros((2, 3), bool))
+    with pytest.raises(ValueError, match="vector must have shape"):
+        pol.net.set_flat(np.zeros(3))
+

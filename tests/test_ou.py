@@ -87,8 +87,14 @@ def test_monitoring_bias_is_positive_and_shrinks():
     (lambda: ou.normalise(1.0, 0.0, 1.0, -2.0), "sigma must be positive"),
     (lambda: ou.simulate_ou(1.0, 0.0, -1.0, 1.0, dt=0.1, n_steps=5), "eps \\(goal awareness\\) must be >= 0"),
     (lambda: ou.simulate_ou(1.0, 0.0, 1.0, 1.0, dt=0.0, n_steps=5), "dt must be positive"),
-    (lambda: ou.simulate_ou(1.0, 0.0, 1.0, 1.0, dt=0.1, n_steps=0), "n_steps must be a positive integer"),
-    (lambda: ou.hitting_times_monitored(1.0, 0.0, 1.0, 1.0, dt=0.1, n_steps=5, n_paths=2, strides=(0,)), "strides must be positive"),
+    (lambda: ou.simulate_ou(1.0, 0.0, 1.0, 1.0, dt=0.1, n_steps=0), "n_steps must be an integer >= 1"),
+    (lambda: ou.hitting_times_monitored(1.0, 0.0, 1.0, 1.0, dt=0.1, n_steps=5, n_paths=2, strides=(0,)), "strides must be an integer >= 1"),
+    (lambda: ou.simulate_ou(1.0, 0.0, 30.0, 1.0, dt=0.1, n_steps=5), r"eps \* dt must be < 2"),
+    (lambda: ou.hitting_times_monitored(1.0, 0.0, 30.0, 1.0, dt=0.1, n_steps=5, n_paths=2), r"eps \* dt must be < 2"),
+    (lambda: ou.simulate_ou(np.nan, 0.0, 1.0, 1.0, dt=0.1, n_steps=5), "s0 must be a finite real"),
+    (lambda: ou.simulate_ou(1.0, 0.0, 1.0, 1.0, dt=0.1, n_steps=5, n_paths=2.5), "n_paths must be an integer"),
+    (lambda: ou.fht_density(np.nan, 1.0), "t must not be NaN"),
+    (lambda: ou.first_hitting_times(np.zeros(3), 0.0, 0.1), r"paths must have shape"),
 ])
 def test_bad_input(call, msg):
     with pytest.raises(ValueError, match=msg):
@@ -113,3 +119,12 @@ def test_quantile_inverts_the_cdf_and_the_integrated_density():
             assert abs(float(ou.fht_quantile(qi, x)) - t_q) < 1e-7 * max(1.0, t_q)
     with pytest.raises(ValueError, match="q must"):
         ou.fht_quantile(1.0, 1.0)
+
+
+def test_the_stability_bound_is_where_the_recursion_blows_up():
+    # just below eps * dt = 2 the factor 1 - eps dt is -0.98: stable; the refused side grows like |1 - eps dt|^k
+    paths = ou.simulate_ou(1.0, 0.0, 1.0, 0.0 + 1e-12, dt=1.98, n_steps=200, rng=0)
+    assert abs(paths[0, -1]) < 0.1
+    assert abs(1 - 2.02) ** 200 > 1e1                                   # what 2.02 would have given
+    with pytest.raises(ValueError, match=r"reduce dt below 2"):
+        ou.simulate_ou(1.0, 0.0, 1.0, 1.0, dt=2.02, n_steps=200, rng=0)

@@ -98,3 +98,34 @@ def test_ascend_uses_active_tol():
             assert abs(toy.g(path[-100:]).mean() - tol) < 0.05, (method, tol)
     with pytest.raises(ValueError, match="active_tol"):
         so.ascend(toy, "tnb", [0.0, 0.0], active_tol="0.1")
+
+
+def test_more_bad_inputs_and_divergence():
+    toy = so.BanditToy()
+    with pytest.raises(ValueError, match="theta0"):
+        so.ascend(toy, "task", [0.0, np.nan])
+    with pytest.raises(ValueError, match="theta0 must have shape"):
+        so.ascend(toy, "task", [0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="lr"):
+        so.ascend(toy, "task", [0.0, 0.0], lr=0.0)
+    with pytest.raises(ValueError, match="decay"):
+        so.ascend(toy, "ipd", [0.0, 0.0], decay=1.5)
+    with pytest.raises(TypeError, match="n_steps"):
+        so.ascend(toy, "task", [0.0, 0.0], n_steps=2.5)
+    with pytest.raises(ValueError, match="reference_logits"):
+        so.BanditToy(reference_logits=(4.0, 0.0))
+    with pytest.raises(TypeError, match="as_printed"):
+        so.tnb_direction([1.0, 0.0], [0.0, 1.0], as_printed="yes")
+    with pytest.raises(ValueError, match="grad_f must be finite"):
+        so.wsr_direction([np.inf], [1.0], 0.5)
+    with pytest.raises(ValueError, match="alpha"):
+        so.barrier_direction([1.0], [1.0], 0.5, 0.0)
+    # a step size far too large: the barrier term blows theta past the divergence limit, and ascend says so
+    with pytest.raises(FloatingPointError, match="reduce the step size lr"):
+        so.ascend(toy, "barrier", [0.0, 0.0], lr=1e14, alpha=0.5)
+
+
+def test_policy_uses_the_shared_softmax():
+    from course_lib.sampling import softmax
+    theta = np.array([[0.3, -1.2], [700.0, 0.0]])
+    np.testing.assert_array_equal(so.BanditToy().policy(theta), softmax(np.column_stack([theta, np.zeros(2)])))
