@@ -73,7 +73,7 @@ def _actions(u, n: int, n_runs: int) -> np.ndarray:
 
 
 class SoftmaxNetwork:
-    """``n_runs`` independent ``n_in``-``n_hidden``-``n_out`` soft-max networks (the thesis's 4-3-4 and 2-10-2).
+    """``n_runs`` independent ``n_in``-``n_hidden``-``n_out`` soft-max networks (thesis: 4-3-4, 2-10-2).
 
     Parameters
     ----------
@@ -94,7 +94,8 @@ class SoftmaxNetwork:
             raise ValueError(f"a soft-max policy needs n_out >= 2 actions; got {n_out}")
         init_scale = check_real("init_scale", init_scale, low=0)
         g = as_generator(rng)
-        self.params = {"W1": init_scale * g.standard_normal((R, n_hidden, n_in)), "b1": np.zeros((R, n_hidden)),
+        self.params = {"W1": init_scale * g.standard_normal((R, n_hidden, n_in)),
+                       "b1": np.zeros((R, n_hidden)),
                        "W2": init_scale * g.standard_normal((R, n_out, n_hidden)), "b2": np.zeros((R, n_out))}
         self.n_runs, self.n_in, self.n_hidden, self.n_out = R, n_in, n_hidden, n_out
 
@@ -181,7 +182,8 @@ class SoftmaxNetwork:
 
     def check_finite(self, step: int) -> None:
         """Stop with ``FloatingPointError`` if any run's weights are NaN/inf or beyond
-        :data:`course_lib._checks.DIVERGENCE_LIMIT` in magnitude (:func:`~course_lib._checks.check_finite_state`)."""
+        :data:`course_lib._checks.DIVERGENCE_LIMIT` in magnitude
+        (:func:`~course_lib._checks.check_finite_state`); ``step`` names the learning step."""
         step = check_int("step", step, low=0)
         flat = np.concatenate([v.reshape(self.n_runs, -1) for v in self.params.values()], axis=1)
         check_finite_state(flat, step=step, learner="NPGA")

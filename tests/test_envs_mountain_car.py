@@ -187,7 +187,8 @@ def test_batch_is_a_batch_env():
         b.reset(options={"state": state}, state=state)
     with pytest.raises(ValueError, match=r"state must satisfy .* \(row 1\)"):
         b.reset(options={"state": [[0.0, 0.0], [0.7, 0.0], [0.0, 0.0]]})
-    for kw, msg in (({"n_envs": 2.5}, "n_envs must be a positive integer"), ({"autoreset": 1}, "autoreset must be"),
+    for kw, msg in (({"n_envs": 2.5}, "n_envs must be a positive integer"),
+                    ({"autoreset": 1}, "autoreset must be"),
                     ({"autoreset": False, "kernel": "numba"}, "kernel must be 'numpy' when autoreset=False")):
         with pytest.raises(ValueError, match=msg):
             MountainCarBatch(**{"n_envs": 2, **kw})
@@ -201,7 +202,7 @@ def test_batch_without_autoreset_runs_one_episode_per_copy():
 
     b = MountainCarBatch(2, autoreset=False)
     assert b.metadata["autoreset_mode"] == AutoresetMode.DISABLED
-    assert MountainCarBatch.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP      # the class is untouched
+    assert MountainCarBatch.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP   # the class: untouched
     b.reset(options={"state": [[0.49, 0.07], [-0.52, 0.0]]})
     obs, r, term, trunc, info = b.step(np.array([1, 1]))
     assert term.tolist() == [True, False] and r.tolist() == [1.0, -1.0] and info["episode_length"][0] == 1

@@ -101,3 +101,67 @@ def test_backprop_score_against_complex_step():
             d = net.log_prob(y, u).imag / 1e-20
             np.testing.assert_allclose(d, g[k][(slice(None),) + idx], rtol=0, atol=1e-10)
     net.params = real
+
+
+def test_log_prob_refuses_minus_one_and_bad_shapes():
+    net = SoftmaxNetwork(2, 3, 2, n_runs=2, rng=0)
+    y = np.zeros((2, 2))
+    with pytest.raises(ValueError, match=r"u must be integer index\(es\) in \[0, 2\)"):
+        net.log_prob(y, np.array([-1, 0]))                      # used to mean "the last action"
+    with pytest.raises(ValueError, match=r"u must have shape \(2,\)"):
+        net.log_prob(y, np.array([0, 1, 0]))
+    with pytest.raises(TypeError, match="u must be integer"):
+        net.log_prob(y, np.array([0.5, 1.0]))
+    with pytest.raises(ValueError, match="y must be finite"):
+        net.forward(np.array([[np.nan, 0.0], [0.0, 0.0]]))
+    h, _, p = net.forward(y)
+    with pytest.raises(ValueError, match=r"u must be integer index\(es\) in \[0, 2\)"):
+        net.grad_log_prob(y, h, p, np.array([0, 2]))
+    with pytest.raises(ValueError, match=r"probs must have shape \(2, 2\)"):
+        net.sample(np.full((3, 2), 0.5), 0)
+    assert net.sample(p, 0).shape == (2,)                       # rng may be an int, as everywhere
+
+
+@pytest.mark.parametrize("kw, exc, msg", [
+    ({"n_in": 2.5}, TypeError, "n_in must be an integer >= 1; got 2.5"),
+    ({"n_hidden": 0}, ValueError, "n_hidden must be an integer >= 1; got 0"),
+    ({"n_runs": True}, TypeError, "n_runs must be an integer"),
+    ({"init_scale": -1.0}, ValueError, "init_scale must satisfy 0 <= init_scale"),
+    ({"rng": 1.5}, TypeError, "rng must be None"),
+])
+def test_bad_construction(kw, exc, msg):
+    args = {"n_in": 2, "n_hidden": 3, "n_out": 2, **kw}
+    with pytest.raises(exc, match=msg):
+        SoftmaxNetwork(args.pop("n_in"), args.pop("n_hidden"), args.pop("n_out"), **args)
+
+
+def test_olpomdp_step_bad_input():
+    net = SoftmaxNetwork(2, 3, 2, n_runs=2, rng=0)
+    z = net.zeros_like()
+    with pytest.raises(ValueError, match="alpha must satisfy 0 <= alpha"):
+        net.olpomdp_step(z, z, np.ones(2), alpha=-1.0, beta=0.9)
+    with pytest.raises(ValueError, match="beta must satisfy 0 <= beta < 1"):
+        net.olpomdp_step(z, z, np.ones(2), alpha=0.1, beta=1.5)
+    with pytest.raises(ValueError, match=r"reward must have shape \(2,\)"):
+        net.olpomdp_step(z, z, np.ones(3), alpha=0.1, beta=0.9)
+    with pytest.raises(ValueError, match="reward must be finite"):
+        net.olpomdp_step(z, z, np.array([1.0, np.nan]), alpha=0.1, beta=0.9)
+    with pytest.raises(ValueError, match=r"grad\['W1'\] must be an array of shape"):
+        net.olpomdp_step(z, {**z, "W1": np.zeros(3)}, 1.0, alpha=0.1, beta=0.9)
+    with pytest.raises(ValueError, match="z must be a dict with keys"):
+        net.olpomdp_step([1], z, 1.0, alpha=0.1, beta=0.9)
+    net.olpomdp_step(z, z, 1.0, alpha=0.0, beta=0.0)            # a scalar reward, a frozen step: fine
+
+
+def test_check_finite_catches_magnitude():
+    net = SoftmaxNetwork(2, 3, 2, n_runs=3, rng=0)
+    net.check_finite(0)
+    net.params["b1"][1, 0] = 1e299                                # finite, but a blown-up run
+    with pytest.raises(FloatingPointError, match=r"NPGA diverged at step 5: parameters of runs \[1\]"):
+        net.check_finite(5)
+
+
+def test_sample_from_uniforms_is_the_shared_draw():
+    from course_lib import npga
+    from course_lib.sampling import categorical_from_uniforms
+    assert npga.sample_from_uniforms is categorical_from_uniforms

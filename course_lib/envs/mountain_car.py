@@ -95,7 +95,8 @@ def _check_states(state, n: int) -> np.ndarray:
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         where = "" if n == 1 else f" (row {i})"
-        raise ValueError(f"state must satisfy -1.2 <= p < 0.5 and |v| <= 0.07; got {tuple(map(float, state[i]))}{where}")
+        got = tuple(map(float, state[i]))
+        raise ValueError(f"state must satisfy -1.2 <= p < 0.5 and |v| <= 0.07; got {got}{where}")
     return state
 
 
@@ -123,14 +124,16 @@ class MountainCar(gym.Env):
 
     def __init__(self, actions: int = 2, *, max_steps: int = MAX_STEPS, render_mode=None):
         if isinstance(actions, (bool, np.bool_)) or actions not in _THRUSTS:
-            raise ValueError(f"actions must be 2 (thesis: {{-1, +1}}) or 3 (Q-learning: {{-1, 0, +1}}); got {actions!r}")
+            raise ValueError("actions must be 2 (thesis: {-1, +1}) or 3 (Q-learning: {-1, 0, +1}); "
+                             f"got {actions!r}")
         actions = int(actions)
         self.max_steps = check_int("max_steps", max_steps, low=1)
         check_choice("render_mode", render_mode, (None, "rgb_array"))
         self.thrusts = _THRUSTS[actions]
         self.render_mode = render_mode
         self.action_space = spaces.Discrete(actions)
-        self.observation_space = spaces.Box(np.array([P_MIN, -V_MAX]), np.array([P_MAX, V_MAX]), dtype=np.float64)
+        self.observation_space = spaces.Box(np.array([P_MIN, -V_MAX]), np.array([P_MAX, V_MAX]),
+                                            dtype=np.float64)
         self.state = None
         self._t = 0
         self._ended = False
@@ -329,7 +332,7 @@ class MountainCarBatch(BatchEnv):
 
         a = np.asarray(actions)
         if a.shape != (self.num_envs,) or a.dtype.kind not in "iu":
-            check_batch_actions(a, self.num_envs, len(self.thrusts))          # raises, with the standard message
+            check_batch_actions(a, self.num_envs, len(self.thrusts))          # raises, the standard message
         n = self.num_envs
         obs, reward, lengths = np.empty((n, 2)), np.empty(n), np.empty(n, dtype=np.int64)
         terminated, truncated = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
@@ -340,7 +343,7 @@ class MountainCarBatch(BatchEnv):
         info = {"final_obs": obs, "episode_length": lengths}
         obs = obs.copy()
         if n_done:
-            done = np.flatnonzero(lengths)                                    # the same copies, in the same order
+            done = np.flatnonzero(lengths)                                    # the same copies, same order
             p0, v0 = mountain_car_starts(n_done, self.rng)
             self.p[done], self.v[done], self.t[done] = p0, v0, 0
             obs[done, 0], obs[done, 1] = p0, v0
