@@ -45,11 +45,10 @@ name       shape         meaning
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-import numbers
 
 import numpy as np
 
-from ._checks import check_int
+from ._checks import check_int, check_real
 from .rng import as_generator
 from .sampling import categorical_from_uniforms, inverse_cdf
 
@@ -162,11 +161,7 @@ class FiniteMDP:
             R = np.einsum("ijk,ijk->ij", P, R)
         elif R.shape != (S, A):
             raise ValueError(f"R must have shape (S, A) = {(S, A)} or (S, A, S) = {(S, A, S)}; got {R.shape}")
-        if isinstance(gamma, bool) or not isinstance(gamma, numbers.Real):
-            raise TypeError(f"gamma must be a real number in [0, 1); got {type(gamma).__name__}")
-        gamma = float(gamma)
-        if not 0.0 <= gamma < 1.0:  # also rejects NaN
-            raise ValueError(f"gamma must satisfy 0 <= gamma < 1; got {gamma}")
+        gamma = check_real("gamma", gamma, low=0, high=1, high_open=True)
         self.P = P
         self.P.setflags(write=False)
         self.R = R
@@ -198,7 +193,8 @@ class FiniteMDP:
             raise ValueError(f"{name} must have shape (S,) = ({self.n_states},); got {v.shape}")
         return v
 
-    def _check_dist(self, mu, name: str) -> np.ndarray:
+    def check_distribution(self, mu, name: str = "mu0") -> np.ndarray:
+        """Validate a distribution over states (non-negative, sums to 1) and return it as a float array (S,)."""
         mu = self._check_v(mu, name)
         _check_distribution_rows(mu[None, :], name, "a distribution over states")
         return mu
@@ -256,9 +252,10 @@ class FiniteMDP:
     def greedy_policy(self, q, *, tol: float = 1e-12) -> np.ndarray:
         """Deterministic greedy policy of eq. (2.13) as one-hot rows, shape (S, A).
 
-        Ties (actions within ``tol`` of the maximum) go to the lowest action index,
+        Ties (actions within ``tol`` >= 0 of the maximum) go to the lowest action index,
         so the result is reproducible.
         """
+        tol = check_real("tol", tol, low=0)
         q = _as_float_array(q, "q")
         if q.shape != (self.n_states, self.n_actions):
             raise ValueError(f"q must have shape (S, A) = {(self.n_states, self.n_actions)}; got {q.shape}")
@@ -281,8 +278,8 @@ class FiniteMDP:
         max_iter : int
             Raise ``RuntimeError`` if not converged by then.
         """
-        if not (isinstance(tol, numbers.Real) and tol > 0):
-            raise ValueError(f"tol must be a positive number; got {tol!r}")
+        tol = check_real("tol", tol, low=0, low_open=True)
+        max_iter = check_int("max_iter", max_iter)
         v = np.zeros(self.n_states) if v0 is None else self._check_v(v0, "v0").copy()
         threshold = tol * (1 - self.gamma) / self.gamma if self.gamma > 0 else tol
         history = []
@@ -309,6 +306,7 @@ class FiniteMDP:
         pi0 : array_like, shape (S, A), optional
             Initial policy; uniform by default.
         """
+        max_iter = check_int("max_iter", max_iter)
         pi = np.full((self.n_states, self.n_actions), 1.0 / self.n_actions) if pi0 is None else self.check_policy(pi0)
         history = []
         current = None
@@ -393,7 +391,7 @@ class FiniteMDP:
         mu0 : array_like, shape (S,)
             Start-state distribution.
         """
-        mu0 = self._check_dist(mu0, "mu0")
+        mu0 = self.check_distribution(mu0, "mu0")
         P_pi = self.transition_matrix(pi)
         d = np.linalg.solve((np.eye(self.n_states) - self.gamma * P_pi).T, mu0)
         return (1.0 - self.gamma) * d
@@ -449,7 +447,7 @@ class FiniteMDP:
         from .envs.batched import TabularBatchEnv
 
         S, A = self.n_states, self.n_actions
-        mu0 = np.full(S, 1.0 / S) if mu0 is None else self._check_dist(mu0, "mu0")
+        mu0 = np.full(S, 1.0 / S) if mu0 is None else self.check_distribution(mu0, "mu0")
         reward = np.broadcast_to(self.R[:, :, None], (S, A, S))
         return TabularBatchEnv(self.P, reward, mu0, n_envs, terminal=terminal, max_steps=max_steps, rng=rng)
 
@@ -472,7 +470,7 @@ class FiniteMDP:
             ``rewards[:, t]`` is the expected reward :math:`r(s_t, a_t)`.
         """
         pi = self.check_policy(pi)
-        mu0 = self._check_dist(mu0, "mu0")
+        mu0 = self.check_distribution(mu0, "mu0")
         n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
         g = as_generator(rng)
         sim = self.simulator(n_runs, mu0, rng=g)

@@ -34,11 +34,11 @@ by the complex step (:func:`course_lib.gradcheck.complex_step_gradient`).
 """
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
+from ._checks import ArgumentTypeError, check_array, check_index, check_int
 from .rng import as_generator
+from .sampling import categorical_from_uniforms, log_softmax, softmax
 
 __all__ = ["SoftmaxPolicy"]
 
@@ -50,9 +50,13 @@ class SoftmaxPolicy:
     ----------
     features : array_like, shape (n_obs, K)
         Row ``y`` is :math:`\\phi(y)`.  ``np.eye(n_obs)`` gives the tabular policy.
-    n_actions : int
+    n_actions : int, >= 2
     obs_of : array_like of int, shape (S,), optional
         Observation of each hidden state (POMDP); identity (fully observable) by default.
+
+    Observations ``obs`` and actions ``a`` passed to the methods are integer indices in
+    ``[0, n_obs)`` and ``[0, n_actions)`` (``-1`` is refused, never "the last"); with a run
+    axis in ``theta`` (R, K, A), ``obs`` has shape (R,).
 
     Examples
     --------
@@ -62,21 +66,16 @@ class SoftmaxPolicy:
     """
 
     def __init__(self, features, n_actions: int, obs_of=None):
-        features = np.asarray(features, dtype=float)
+        features = check_array("features", features)
         if features.ndim != 2 or 0 in features.shape:
-            raise ValueError(f"features must have shape (n_obs, K) with n_obs, K >= 1; got {features.shape}")
-        if not np.isfinite(features).all():
-            raise ValueError("features must be finite")
-        if isinstance(n_actions, bool) or not isinstance(n_actions, numbers.Integral) or n_actions < 2:
-            raise ValueError(f"n_actions must be an integer >= 2; got {n_actions!r}")
+            raise ValueError(f"features must have shape (n_obs, K) with n_obs, K >= 1; got shape {features.shape}")
         self.features = features
         self.n_obs, self.n_features = features.shape
-        self.n_actions = int(n_actions)
-        obs_of = np.arange(self.n_obs) if obs_of is None else np.asarray(obs_of)
-        if obs_of.ndim != 1 or not np.issubdtype(obs_of.dtype, np.integer):
-            raise ValueError(f"obs_of must be a 1-D integer array (one observation per state); got {obs_of.dtype} {obs_of.shape}")
-        if obs_of.min() < 0 or obs_of.max() >= self.n_obs:
-            raise ValueError(f"obs_of values must lie in [0, {self.n_obs}); got [{obs_of.min()}, {obs_of.max()}]")
+        self.n_actions = check_int("n_actions", n_actions, low=2)
+        obs_of = np.arange(self.n_obs) if obs_of is None else check_index("obs_of", obs_of, self.n_obs)
+        if np.ndim(obs_of) != 1 or np.size(obs_of) == 0:
+            raise ValueError(f"obs_of must be a 1-D integer array (one observation per state); "
+                             f"got shape {np.shape(obs_of)}")
         self.obs_of = obs_of
         self.shape = (self.n_features, self.n_actions)
 
@@ -85,57 +84,105 @@ class SoftmaxPolicy:
 
     def zeros(self, n_runs=None) -> np.ndarray:
         """Parameters of the uniform policy, shape (K, A) or (n_runs, K, A)."""
-        return np.zeros(self.shape if n_runs is None else (n_runs, *self.shape))
+        return np.zeros(self.shape if n_runs is None else (check_int("n_runs", n_runs), *self.shape))
 
-    def _check_theta(self, theta) -> np.ndarray:
-        theta = np.asarray(theta)
-        theta = theta.astype(complex if np.iscomplexobj(theta) else float)   # complex: for the complex step
-        if theta.shape[-2:] != self.shape or theta.ndim not in (2, 3):
-            raise ValueError(f"theta must have shape (K, A) = {self.shape} or (R, K, A); got {theta.shape}")
+    def check_theta(self, theta, name: str = "theta") -> np.ndarray:
+        """``theta`` as a finite float (or complex, for the complex step) array of shape (K, A) or (R, K, A)."""
+        theta = check_array(name, theta, allow_complex=True)
+        if theta.ndim not in (2, 3) or theta.shape[-2:] != self.shape:
+            raise ValueError(f"{name} must have shape (K, A) = {self.shape} or (R, K, A); got shape {theta.shape}")
         return theta
 
-    def logits(self, theta, obs) -> np.ndarray:
-        theta = self._check_theta(theta)
-        phi = self.features[np.asarray(obs)]
+    def batch_theta(self, theta0, n_runs: int) -> np.ndarray:
+        """Initial parameters of ``n_runs`` runs, shape (n_runs, K, A), validated as ``theta0``.
+
+        ``None``: zeros (the uniform policy); shape (K, A): repeated for every run; shape
+        (n_runs, K, A): copied.  NaN, inf and values beyond the divergence limit raise
+        ``ValueError`` naming ``theta0`` (so a learner's "reduce the step size" is never
+        caused by its start point).
+        """
+        from ._checks import DIVERGENCE_LIMIT
+
+        n_runs = check_int("n_runs", n_runs)
+        if theta0 is None:
+            return self.zeros(n_runs)
+        theta0 = check_array("theta0", theta0)
+        if np.abs(theta0).max(initial=0.0) > DIVERGENCE_LIMIT:
+            raise ValueError(f"theta0 must have entries of magnitude <= {DIVERGENCE_LIMIT:g}; "
+                             f"got {np.abs(theta0).max():g}")
+        if theta0.shape == self.shape:
+            return np.repeat(theta0[None], n_runs, axis=0)
+        if theta0.shape == (n_runs, *self.shape):
+            return theta0.copy()
+        raise ValueError(f"theta0 must have shape {self.shape} or {(n_runs, *self.shape)}; got shape {theta0.shape}")
+
+    def _obs_action(self, theta, obs, a=None):
+        """Validated ``theta``, ``obs`` (and ``a``, of the shape of ``obs``)."""
+        theta = self.check_theta(theta)
+        obs = check_index("obs", obs, self.n_obs)
+        if theta.ndim == 3 and np.shape(obs) != theta.shape[:1]:
+            raise ValueError(f"obs must have shape (R,) = ({theta.shape[0]},) for theta of shape "
+                             f"{theta.shape}; got shape {np.shape(obs)}")
+        if a is not None:
+            a = check_index("a", a, self.n_actions)
+            if np.shape(a) != np.shape(obs):
+                raise ValueError(f"a must have the shape of obs {np.shape(obs)}; got shape {np.shape(a)}")
+        return theta, obs, a
+
+    def _logits(self, theta, obs) -> np.ndarray:
+        phi = self.features[obs]
         if theta.ndim == 2:
             return phi @ theta
         return np.einsum("rk,rka->ra", phi, theta)
 
+    def logits(self, theta, obs) -> np.ndarray:
+        """:math:`\\phi(y)^T\\theta`, shape ``obs.shape + (A,)`` (or (R, A) with a run axis)."""
+        theta, obs, _ = self._obs_action(theta, obs)
+        return self._logits(theta, obs)
+
     def probs(self, theta, obs) -> np.ndarray:
-        """:math:`\\mu(\\theta, y)`, computed stably (max-subtracted exponentials)."""
-        z = self.logits(theta, obs)
-        z = z - z.real.max(axis=-1, keepdims=True)
-        e = np.exp(z)
-        return e / e.sum(axis=-1, keepdims=True)
+        """:math:`\\mu(\\theta, y)` by :func:`course_lib.sampling.softmax` (max-subtracted exponentials)."""
+        theta, obs, _ = self._obs_action(theta, obs)
+        return softmax(self._logits(theta, obs))
 
     def log_prob(self, theta, obs, a) -> np.ndarray:
-        """:math:`\\ln \\mu_a(\\theta, y)` by log-sum-exp."""
-        z = self.logits(theta, obs)
-        m = z.real.max(axis=-1, keepdims=True)
-        lse = (m + np.log(np.exp(z - m).sum(axis=-1, keepdims=True)))[..., 0]
-        return np.take_along_axis(z, np.asarray(a)[..., None], axis=-1)[..., 0] - lse
+        """:math:`\\ln \\mu_a(\\theta, y)` by :func:`course_lib.sampling.log_softmax` (log-sum-exp)."""
+        theta, obs, a = self._obs_action(theta, obs, a)
+        logp = log_softmax(self._logits(theta, obs))
+        return np.take_along_axis(logp, np.asarray(a)[..., None], axis=-1)[..., 0]
 
     def sample(self, theta, obs, rng=None) -> np.ndarray:
-        """Draw :math:`u \\sim \\mu(\\theta, y)`; one action per run when ``theta`` has a run axis."""
+        """Draw :math:`u \\sim \\mu(\\theta, y)`; one action per run when ``theta`` has a run axis.
+
+        One uniform per draw, inverted by :func:`course_lib.sampling.categorical_from_uniforms`.
+        That normalises the cumulative sum by its last entry, which moves a draw only when the
+        uniform falls within about one ulp (~1e-16) of a cumulative probability.
+        """
         if np.iscomplexobj(theta):
-            raise TypeError("theta must be real to sample actions (complex theta is for derivatives only)")
-        p = self.probs(theta, obs)
+            raise ArgumentTypeError("theta must be real to sample actions (complex theta is for derivatives only)")
+        theta, obs, _ = self._obs_action(theta, obs)
+        p = softmax(self._logits(theta, obs))
         g = as_generator(rng)
-        u = g.random(p.shape[:-1])
-        cdf = np.cumsum(p, axis=-1)
-        return np.minimum((cdf <= u[..., None]).sum(axis=-1), self.n_actions - 1)
+        return categorical_from_uniforms(p, g.random(p.shape[:-1]))
 
     def grad_log_prob(self, theta, obs, a) -> np.ndarray:
         """Likelihood ratio :math:`\\nabla_\\theta\\mu_a/\\mu_a = \\phi(y) \\otimes (e_a - \\mu)` of eq. (3.10)."""
-        p = self.probs(theta, obs)
-        phi = self.features[np.asarray(obs)]
-        e = np.eye(self.n_actions)[np.asarray(a)]
+        theta, obs, a = self._obs_action(theta, obs, a)
+        p = softmax(self._logits(theta, obs))
+        phi = self.features[obs]
+        e = np.eye(self.n_actions)[a]
         return phi[..., :, None] * (e - p)[..., None, :]
 
     # ---------------------------------------------------- exact, per hidden state
     def state_matrix(self, theta) -> np.ndarray:
         """:math:`\\pi(s,a) = \\mu_a(\\theta, y(s))`, shape (S, A): feed it to :class:`~course_lib.mdp.FiniteMDP`."""
-        return self.probs(self._check_theta(theta).reshape(self.shape), self.obs_of)
+        return softmax(self._logits(self._state_theta(theta), self.obs_of))
+
+    def _state_theta(self, theta) -> np.ndarray:
+        theta = self.check_theta(theta)
+        if theta.ndim != 2:
+            raise ValueError(f"theta must have shape (K, A) = {self.shape}; got shape {theta.shape}")
+        return theta
 
     def state_grad(self, theta) -> np.ndarray:
         """:math:`\\nabla_\\theta \\pi(s,a)`, shape (S, A, K, A)."""

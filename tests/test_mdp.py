@@ -169,9 +169,9 @@ GOOD_R = np.zeros((2, 2))
     (GOOD_P, [[0, np.nan], [0, 0]], 0.9, ValueError, r"R contains NaN"),
     (GOOD_P, GOOD_R, 1.0, ValueError, r"gamma must satisfy 0 <= gamma < 1; got 1.0"),
     (GOOD_P, GOOD_R, -0.1, ValueError, r"gamma must satisfy 0 <= gamma < 1; got -0.1"),
-    (GOOD_P, GOOD_R, float("nan"), ValueError, r"gamma must satisfy 0 <= gamma < 1; got nan"),
-    (GOOD_P, GOOD_R, "0.9", TypeError, r"gamma must be a real number"),
-    (GOOD_P, GOOD_R, None, TypeError, r"gamma must be a real number"),
+    (GOOD_P, GOOD_R, float("nan"), ValueError, r"gamma must be a finite real number; got nan"),
+    (GOOD_P, GOOD_R, "0.9", TypeError, r"gamma must be a finite real number"),
+    (GOOD_P, GOOD_R, None, TypeError, r"gamma must be a finite real number"),
     ("abc", GOOD_R, 0.9, TypeError, r"P must be an array of numbers"),
     (np.zeros((0, 1, 0)), np.zeros((0, 1)), 0.9, ValueError, r"S, A >= 1"),
 ])
@@ -199,7 +199,7 @@ def test_bad_value_and_distribution_inputs():
         mdp.discounted_state_distribution(np.full((2, 2), 0.5), [0.3, 0.3])
     with pytest.raises(ValueError, match=r"q must have shape \(S, A\)"):
         mdp.greedy_policy([1.0, 2.0])
-    with pytest.raises(ValueError, match="tol must be a positive number"):
+    with pytest.raises(ValueError, match=r"tol must satisfy 0 < tol; got 0"):
         mdp.value_iteration(tol=0)
     with pytest.raises(ValueError, match="n_steps must be an integer >= 1"):
         mdp.sample_trajectories(np.full((2, 2), 0.5), [1, 0], 0)

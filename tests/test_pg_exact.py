@@ -83,12 +83,12 @@ def test_optimal_average_reward_on_the_chain():
 
 
 @pytest.mark.parametrize("call, exc, msg", [
-    (lambda m, p, t: exact.beta_gradient(m, p, t, 1.0), ValueError, r"beta must satisfy 0 <= beta < 1; got 1.0"),
+    (lambda m, p, t: exact.beta_gradient(m, p, t, 1.0), ValueError, r"beta must satisfy 0.0 <= beta < 1.0; got 1.0"),
     (lambda m, p, t: exact.beta_gradient(m, p, t, -0.5), ValueError, "beta must satisfy"),
-    (lambda m, p, t: exact.gpomdp_expectation(m, p, t, 0.5, 0), ValueError, "T must be a positive integer"),
+    (lambda m, p, t: exact.gpomdp_expectation(m, p, t, 0.5, 0), ValueError, "T must be an integer >= 1"),
     (lambda m, p, t: exact.average_reward("mdp", p, t), TypeError, "mdp must be a FiniteMDP"),
     (lambda m, p, t: exact.average_reward(m, "pol", t), TypeError, "policy must be a SoftmaxPolicy"),
-    (lambda m, p, t: exact.average_reward(chain_mdp(3), p, t), ValueError, "policy is for S=5"),
+    (lambda m, p, t: exact.average_reward(chain_mdp(3), p, t), ValueError, r"policy must be for the MDP.s S=3, A=2; got a policy for S=5"),
 ])
 def test_bad_input(call, exc, msg):
     mdp, pol, theta = random_pomdp()
@@ -122,7 +122,7 @@ def test_cycle_estimator_mean_is_the_gradient_of_expected_cycle_reward_minus_b_l
 
 def test_cycle_estimator_mean_bad_input():
     mdp, pol, theta = random_pomdp()
-    with pytest.raises(ValueError, match="reset_state must be a state index"):
+    with pytest.raises(ValueError, match="reset_state must be an integer index"):
         exact.cycle_estimator_mean(mdp, pol, theta, 5)
     with pytest.raises(ValueError, match="baseline must be a finite real"):
         exact.cycle_estimator_mean(mdp, pol, theta, 0, float("nan"))

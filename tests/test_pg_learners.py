@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+from course_lib.mdp import FiniteMDP
 from course_lib.pg import exact
 from course_lib.pg.gpomdp import gpomdp_estimate, olpomdp
 from course_lib.pg.kimura import kimura, kimura_estimate
@@ -144,14 +145,23 @@ def test_model_free_learners_run_on_the_pomdp():
 
 
 def test_non_finite_parameters_are_reported():
-    # The softmax saturates, so these learners rarely overflow by themselves (even rewards of 1e307
-    # leave theta finite); the check guards against NaN/inf arriving from inputs or from changes.
+    # A non-finite start point is the caller's, not the step size's: theta0 is refused up front, naming it.
     theta0 = np.zeros((3, 4, 2))
     theta0[1, 2, 0] = np.inf
     for learner, kw in LEARNERS:
-        name = {"olpomdp": "OLPOMDP", "kimura": "Kimura", "reinforce": "REINFORCE", "marbach": "Marbach"}[learner.__name__]
-        with pytest.raises(FloatingPointError, match=rf"{name} diverged at step 0: parameters of runs \[1\]"):
+        with pytest.raises(ValueError, match="theta0 must be finite"):
             learner(MDP, FULL, n_steps=10, n_runs=3, theta0=theta0, rng=0, **kw)
+
+
+def test_divergence_by_magnitude_is_reported():
+    # The softmax saturates, so theta stays finite even with huge rewards; it grows past the divergence
+    # limit instead, which the learners report (naming the step size) at the step it happens.
+    big = FiniteMDP(MDP.P, MDP.R * 1e14, MDP.gamma)
+    for learner, kw in LEARNERS:
+        name = {"olpomdp": "OLPOMDP", "kimura": "Kimura", "reinforce": "REINFORCE", "marbach": "Marbach"}[learner.__name__]
+        kw = {**kw, "alpha": 1.0} if "alpha" in kw else kw
+        with pytest.raises(FloatingPointError, match=rf"{name} diverged at step \d+: .* exceed 1e\+12 .*alpha"):
+            learner(big, FULL, n_steps=200, n_runs=3, rng=0, **kw)
 
 
 @pytest.mark.parametrize("call, msg", [
@@ -163,12 +173,12 @@ def test_non_finite_parameters_are_reported():
     (lambda: kimura(MDP, FULL, alpha=0.1, gamma=-0.1, n_steps=10), r"gamma must satisfy 0.0 <= gamma < 1.0"),
     (lambda: kimura(MDP, FULL, alpha=0.1, gamma=0.5, baseline="mean", n_steps=10), "baseline must be a number or 'adaptive'"),
     (lambda: kimura(MDP, FULL, alpha=0.1, gamma=0.5, baseline_rate=1.0, n_steps=10), "baseline_rate must satisfy"),
-    (lambda: reinforce(MDP, FULL, alpha=0.1, reset_state=4, n_steps=10), r"reset_state must be a state index in \[0, 4\)"),
+    (lambda: reinforce(MDP, FULL, alpha=0.1, reset_state=4, n_steps=10), r"reset_state must be an integer index in \[0, 4\)"),
     (lambda: reinforce(MDP, FULL, alpha=-1, reset_state=0, n_steps=10), "alpha must satisfy"),
     (lambda: reinforce_estimate(MDP, FULL, THETA, reset_state=0, baseline=0.0, n_steps=10, form="episodic"),
      "form must be one of"),
     (lambda: marbach(MDP, FULL, alpha=0.5, reset_state=0, lambda_rate=3.0, n_steps=10), "lambda_rate \\* alpha must be <= 1"),
-    (lambda: marbach(MDP, FULL, alpha=0.5, reset_state=-1, n_steps=10), "reset_state must be a state index"),
+    (lambda: marbach(MDP, FULL, alpha=0.5, reset_state=-1, n_steps=10), "reset_state must be an integer index"),
     (lambda: gpomdp_estimate(MDP, FULL, np.zeros(3), beta=0.5, T=10), "theta must have shape"),
 ])
 def test_bad_hyperparameters(call, msg):

@@ -62,8 +62,8 @@ def test_batched_sampling_frequencies_and_seed():
 @pytest.mark.parametrize("args, msg", [
     ((np.ones(3), 2), r"features must have shape \(n_obs, K\)"),
     ((np.eye(2), 1), "n_actions must be an integer >= 2"),
-    ((np.eye(2), 2, np.array([0, 2])), r"obs_of values must lie in \[0, 2\)"),
-    ((np.eye(2), 2, np.array([0.0, 1.0])), "obs_of must be a 1-D integer array"),
+    ((np.eye(2), 2, np.array([0, 2])), r"obs_of must be integer index\(es\) in \[0, 2\)"),
+    ((np.eye(2), 2, np.array([0.0, 1.0])), r"obs_of must be integer index\(es\)"),
     ((np.array([[np.inf]]), 2), "features must be finite"),
 ])
 def test_bad_construction(args, msg):

@@ -33,45 +33,54 @@ All gradients have the shape of ``theta``, (K, A).
 """
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
 
+from .._checks import ArgumentTypeError, check_index, check_int, check_real
 from ..mdp import FiniteMDP
 from ..policies import SoftmaxPolicy
 
-__all__ = ["average_reward", "average_reward_gradient", "differential_q", "beta_gradient",
+__all__ = ["check_model", "average_reward", "average_reward_gradient", "differential_q", "beta_gradient",
            "gpomdp_expectation", "discounted_objective", "discounted_objective_gradient",
            "optimal_average_reward", "stationary_gradient", "cycle_estimator_mean",
            "gpomdp_variance"]
 
 
-def _check(mdp, policy):
+def check_model(mdp, policy) -> None:
+    """Check that ``mdp`` is a :class:`FiniteMDP` and ``policy`` a :class:`SoftmaxPolicy` for its S states and A actions.
+
+    Raises
+    ------
+    TypeError
+        (an :class:`~course_lib._checks.ArgumentTypeError`) for objects of another type.
+    ValueError
+        If the policy was built for another number of states or actions.
+    """
     if not isinstance(mdp, FiniteMDP):
-        raise TypeError(f"mdp must be a FiniteMDP; got {type(mdp).__name__}")
+        raise ArgumentTypeError(f"mdp must be a FiniteMDP; got {type(mdp).__name__}")
     if not isinstance(policy, SoftmaxPolicy):
-        raise TypeError(f"policy must be a SoftmaxPolicy; got {type(policy).__name__}")
+        raise ArgumentTypeError(f"policy must be a SoftmaxPolicy; got {type(policy).__name__}")
     if policy.obs_of.size != mdp.n_states or policy.n_actions != mdp.n_actions:
-        raise ValueError(f"policy is for S={policy.obs_of.size}, A={policy.n_actions}; "
-                         f"the MDP has S={mdp.n_states}, A={mdp.n_actions}")
+        raise ValueError(f"policy must be for the MDP's S={mdp.n_states}, A={mdp.n_actions}; "
+                         f"got a policy for S={policy.obs_of.size}, A={policy.n_actions}")
+
+
+_check = check_model   # old private name, still used by course_lib.hybrid; to be removed
 
 
 def _check_beta(beta):
-    if isinstance(beta, bool) or not isinstance(beta, numbers.Real) or not 0.0 <= beta < 1.0:
-        raise ValueError(f"beta must satisfy 0 <= beta < 1; got {beta!r}")
-    return float(beta)
+    return check_real("beta", beta, low=0.0, high=1.0, high_open=True)
 
 
 def average_reward(mdp: FiniteMDP, policy: SoftmaxPolicy, theta) -> float:
     """:math:`\\eta(\\theta) = d^T r_\\pi`."""
-    _check(mdp, policy)
+    check_model(mdp, policy)
     pi = policy.state_matrix(theta)
     return float(mdp.stationary_distribution(pi) @ mdp.reward_vector(pi))
 
 
 def differential_q(mdp: FiniteMDP, policy: SoftmaxPolicy, theta):
     """Differential action values :math:`\\tilde Q` (S, A), with :math:`\\eta` and :math:`d` (S,)."""
-    _check(mdp, policy)
+    check_model(mdp, policy)
     pi = policy.state_matrix(theta)
     P_pi, r_pi = mdp.transition_matrix(pi), mdp.reward_vector(pi)
     d = mdp.stationary_distribution(pi)
@@ -102,7 +111,7 @@ def beta_gradient(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, beta: float) -> 
     :math:`(1-\\beta)\\nabla J_\\beta` with the start distribution :math:`\\mu_0 = d` held fixed
     (chapter 4, Exercise ``ch04-ex-gamma-limit``).
     """
-    _check(mdp, policy)
+    check_model(mdp, policy)
     beta = _check_beta(beta)
     pi = policy.state_matrix(theta)
     P_pi, r_pi = mdp.transition_matrix(pi), mdp.reward_vector(pi)
@@ -121,10 +130,9 @@ def gpomdp_expectation(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, beta: float
     :math:`E[\\Delta_T] = \\sum_{k<T} \\beta^k c_k (T-k)/T`; as :math:`T\\to\\infty` this is
     :func:`beta_gradient`.  The gap between the two is the estimator's finite-path bias.
     """
-    _check(mdp, policy)
+    check_model(mdp, policy)
     beta = _check_beta(beta)
-    if isinstance(T, bool) or not isinstance(T, numbers.Integral) or T < 1:
-        raise ValueError(f"T must be a positive integer; got {T!r}")
+    T = check_int("T", T)
     pi = policy.state_matrix(theta)
     P_pi, r_pi = mdp.transition_matrix(pi), mdp.reward_vector(pi)
     d = mdp.stationary_distribution(pi)
@@ -152,7 +160,7 @@ def stationary_gradient(mdp: FiniteMDP, policy: SoftmaxPolicy, theta) -> np.ndar
     ndarray, shape (S, K, A)
         Entry ``[s]`` is :math:`\nabla_\theta d(s)`; the entries sum to zero over ``s``.
     """
-    _check(mdp, policy)
+    check_model(mdp, policy)
     pi = policy.state_matrix(theta)
     P_pi = mdp.transition_matrix(pi)
     d = mdp.stationary_distribution(pi)
@@ -190,15 +198,13 @@ def cycle_estimator_mean(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, reset_sta
     ValueError
         If ``reset_state`` is not a state index or ``baseline`` is not a finite number.
     """
-    _check(mdp, policy)
-    if isinstance(reset_state, bool) or not isinstance(reset_state, numbers.Integral) \
-            or not 0 <= reset_state < mdp.n_states:
-        raise ValueError(f"reset_state must be a state index in [0, {mdp.n_states}); got {reset_state!r}")
+    check_model(mdp, policy)
+    reset_state = check_index("reset_state", reset_state, mdp.n_states)
+    if baseline is not None:
+        baseline = check_real("baseline", baseline)
     q, eta, d = differential_q(mdp, policy, theta)
     if baseline is None:
         baseline = eta
-    elif isinstance(baseline, bool) or not isinstance(baseline, numbers.Real) or not np.isfinite(baseline):
-        raise ValueError(f"baseline must be a finite real number; got {baseline!r}")
     grad_eta = np.einsum("s,sakb,sa->kb", d, policy.state_grad(theta), q)
     d_star = d[reset_state]
     grad_T = -stationary_gradient(mdp, policy, theta)[reset_state] / d_star ** 2
@@ -206,9 +212,14 @@ def cycle_estimator_mean(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, reset_sta
 
 
 def discounted_objective(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, mu0) -> float:
-    """:math:`J_\\gamma(\\theta) = \\mu_0^T V^\\pi_\\gamma` with the MDP's own ``gamma``."""
-    _check(mdp, policy)
-    return float(np.asarray(mu0) @ mdp.policy_evaluation(policy.state_matrix(theta)))
+    """:math:`J_\\gamma(\\theta) = \\mu_0^T V^\\pi_\\gamma` with the MDP's own ``gamma``; ``mu0`` (S,) a distribution.
+
+    ``mu0`` is checked as :func:`discounted_objective_gradient` checks it
+    (:meth:`~course_lib.mdp.FiniteMDP.check_distribution`).
+    """
+    check_model(mdp, policy)
+    mu0 = mdp.check_distribution(mu0, "mu0")
+    return float(mu0 @ mdp.policy_evaluation(policy.state_matrix(theta)))
 
 
 def discounted_objective_gradient(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, mu0) -> np.ndarray:
@@ -221,7 +232,7 @@ def discounted_objective_gradient(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, 
     Proved in chapter 4 (Theorem ``ch04-thm-pg-discounted``) and checked there against a
     complex-step derivative of :math:`J_\\gamma`.
     """
-    _check(mdp, policy)
+    check_model(mdp, policy)
     pi = policy.state_matrix(theta)
     q = mdp.q_from_v(mdp.policy_evaluation(pi))
     d = mdp.discounted_state_distribution(pi, mu0)
@@ -244,7 +255,8 @@ def optimal_average_reward(mdp: FiniteMDP, policy: SoftmaxPolicy, *, n_starts: i
 
     from ..rng import as_generator
 
-    _check(mdp, policy)
+    check_model(mdp, policy)
+    n_starts = check_int("n_starts", n_starts)
     g = as_generator(rng)
     best = (-np.inf, None)
     for i in range(n_starts):
@@ -291,12 +303,10 @@ def gpomdp_variance(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, beta: float, T
         :math:`T^2\operatorname{Var}(\Delta_T) - (T-1)^2\operatorname{Var}(\Delta_{T-1})`, much
         faster (chapter 4, eq. ``ch04-var-order``).
     """
-    _check(mdp, policy)
+    check_model(mdp, policy)
     beta = _check_beta(beta)
-    if isinstance(T, bool) or not isinstance(T, numbers.Integral) or T < 1:
-        raise ValueError(f"T must be a positive integer; got {T!r}")
-    if isinstance(baseline, bool) or not isinstance(baseline, numbers.Real):
-        raise ValueError(f"baseline must be a real number; got {baseline!r}")
+    T = check_int("T", T)
+    baseline = check_real("baseline", baseline)
     pi = policy.state_matrix(theta)
     S_, A_ = pi.shape
     e = (policy.state_grad(theta) / pi[:, :, None, None]).reshape(S_, A_, -1)   # (S, A, K*A)

@@ -29,7 +29,10 @@ from __future__ import annotations
 import numpy as np
 
 from .._checks import check_int, check_real
-from ._common import Recorder, Simulator, fixed_policy_simulator, initial_theta
+from ..rng import as_generator
+from . import exact
+from .results import LearningResult, Recorder
+from .simulation import fixed_policy_simulator
 
 __all__ = ["gpomdp_estimate", "olpomdp"]
 
@@ -60,12 +63,14 @@ def gpomdp_estimate(mdp, policy, theta, *, beta: float, T: int, n_runs: int = 1,
     beta = check_real("beta", beta, low=0.0, high=1.0, high_open=True)
     T, n_runs = check_int("T", T), check_int("n_runs", n_runs)
     sim, thetas = fixed_policy_simulator(mdp, policy, theta, n_runs, rng, mu0)   # step 1: s_0 ~ mu0
+    s = sim.s                                                    # step 1
     z = np.zeros((n_runs, *policy.shape))                        # step 1
     delta = np.zeros_like(z)                                     # step 1
     for _ in range(T):                                           # step 2
-        obs, a = sim.act(thetas)                                 # step 2.1
+        obs = policy.obs_of[s]                                   # step 2.1
+        a = policy.sample(thetas, obs, sim.rng)                  # step 2.1
         z = beta * z + policy.grad_log_prob(thetas, obs, a)      # step 2.1: (3.10)
-        r = sim.step(a)                                          # step 2.2
+        s, r, *_ = sim.step(a)                                   # step 2.2
         delta += r[:, None, None] * z                            # step 2.2
     return delta / T                                             # step 3
 
@@ -86,8 +91,10 @@ def olpomdp(mdp, policy, *, alpha: float, beta: float, n_steps: int, n_runs: int
 
     Raises
     ------
+    ValueError
+        Bad hyperparameters, a ``mu0`` that is not a distribution, a non-finite ``theta0``.
     FloatingPointError
-        If a run's parameters become NaN/inf (step size too large).
+        If a run's parameters become NaN/inf or exceed 1e12 in magnitude (step size too large).
 
     Notes
     -----
@@ -98,15 +105,19 @@ def olpomdp(mdp, policy, *, alpha: float, beta: float, n_steps: int, n_runs: int
     alpha = check_real("alpha", alpha, low=0.0, low_open=True)
     beta = check_real("beta", beta, low=0.0, high=1.0, high_open=True)
     n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
-    sim = Simulator(mdp, policy, n_runs, rng, mu0)             # step 1: s_0 ~ mu0
-    theta = initial_theta(policy, theta0, n_runs)              # step 1
-    z = np.zeros_like(theta)                                   # step 1
+    exact.check_model(mdp, policy)
+    theta = policy.batch_theta(theta0, n_runs)                 # step 1
     rec = Recorder(mdp, policy, n_steps, n_evals, "OLPOMDP")
+    g = as_generator(rng)
+    sim = mdp.simulator(n_runs, mu0, rng=g)                    # step 1
+    s, _ = sim.reset()                                         # step 1: s_0 ~ mu0
+    z = np.zeros_like(theta)                                   # step 1
     for t in range(n_steps):                                   # step 2
         rec.record(t, theta)
-        obs, a = sim.act(theta)                                # step 2.1
+        obs = policy.obs_of[s]                                 # step 2.1
+        a = policy.sample(theta, obs, g)                       # step 2.1
         z = beta * z + policy.grad_log_prob(theta, obs, a)     # step 2.1: (3.10)
-        r = sim.step(a)                                        # step 2.2
+        s, r, *_ = sim.step(a)                                 # step 2.2
         theta = theta + alpha * r[:, None, None] * z           # step 2.2: (3.11)
     rec.record(n_steps, theta)
     return rec.result(theta, z=z)                              # step 3

@@ -28,7 +28,10 @@ from __future__ import annotations
 import numpy as np
 
 from .._checks import check_int, check_real
-from ._common import Recorder, Simulator, fixed_policy_simulator, initial_theta
+from ..rng import as_generator
+from . import exact
+from .results import LearningResult, Recorder
+from .simulation import fixed_policy_simulator
 
 __all__ = ["kimura", "kimura_estimate"]
 
@@ -53,12 +56,14 @@ def kimura_estimate(mdp, policy, theta, *, gamma: float, T: int, baseline: float
     b = check_real("baseline", baseline)
     T, n_runs = check_int("T", T), check_int("n_runs", n_runs)
     sim, thetas = fixed_policy_simulator(mdp, policy, theta, n_runs, rng, mu0)
+    s = sim.s
     D = np.zeros((n_runs, *policy.shape))
     total = np.zeros_like(D)
     for _ in range(T):
-        obs, a = sim.act(thetas)
+        obs = policy.obs_of[s]
+        a = policy.sample(thetas, obs, sim.rng)
         D = policy.grad_log_prob(thetas, obs, a) + gamma * D     # (3.6)-(3.7)
-        r = sim.step(a)
+        s, r, *_ = sim.step(a)
         total += (r - b)[:, None, None] * D
     return total / T
 
@@ -84,16 +89,20 @@ def kimura(mdp, policy, *, alpha: float, gamma: float, n_steps: int, n_runs: int
     gamma = check_real("gamma", gamma, low=0.0, high=1.0, high_open=True)
     b_const, kappa = _baseline(baseline, baseline_rate)
     n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
-    sim = Simulator(mdp, policy, n_runs, rng, mu0)                          # step 1: s_0 ~ mu0
-    theta = initial_theta(policy, theta0, n_runs)                            # step 1
+    exact.check_model(mdp, policy)
+    theta = policy.batch_theta(theta0, n_runs)                               # step 1
+    rec = Recorder(mdp, policy, n_steps, n_evals, "Kimura")
+    g = as_generator(rng)
+    sim = mdp.simulator(n_runs, mu0, rng=g)                                  # step 1
+    s, _ = sim.reset()                                                       # step 1: s_0 ~ mu0
     D = np.zeros_like(theta)                                                 # step 1
     b = np.full(n_runs, 0.0 if b_const is None else b_const)                 # step 1
-    rec = Recorder(mdp, policy, n_steps, n_evals, "Kimura")
     for t in range(n_steps):                                                 # step 2
         rec.record(t, theta)
-        obs, a = sim.act(theta)                                              # step 2.1
+        obs = policy.obs_of[s]                                               # step 2.1
+        a = policy.sample(theta, obs, g)                                     # step 2.1
         D = policy.grad_log_prob(theta, obs, a) + gamma * D                  # step 2.1: (3.6)-(3.7)
-        r = sim.step(a)                                                      # step 2.2
+        s, r, *_ = sim.step(a)                                               # step 2.2
         theta = theta + alpha * (1 - gamma) * (r - b)[:, None, None] * D     # step 2.2: (3.8)
         if kappa is not None:
             b = kappa * r + (1 - kappa) * b                                  # step 2.3: (3.4)

@@ -63,8 +63,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._checks import check_int, check_real
-from ._common import Recorder, Simulator, check_state, fixed_policy_simulator, initial_theta
+from .._checks import check_choice, check_index, check_int, check_real
+from ..rng import as_generator
+from . import exact
+from .results import LearningResult, Recorder
+from .simulation import fixed_policy_simulator
 
 __all__ = ["reinforce", "reinforce_estimate"]
 
@@ -92,21 +95,24 @@ def reinforce_estimate(mdp, policy, theta, *, reset_state: int, baseline: float,
     terms : ndarray, shape (n_episodes, K, A)
     lengths : ndarray of int, shape (n_episodes,)
     """
-    i_star = check_state(mdp, reset_state)
+    exact.check_model(mdp, policy)
+    i_star = check_index("reset_state", reset_state, mdp.n_states)
     b = check_real("baseline", baseline)
-    if form not in FORMS:
-        raise ValueError(f"form must be one of {FORMS}; got {form!r}")
+    check_choice("form", form, FORMS)
     n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
     sim, thetas = fixed_policy_simulator(mdp, policy, theta, n_runs, rng, np.eye(mdp.n_states)[i_star])
+    s = sim.s
     e_sum = np.zeros((n_runs, *policy.shape))
     ret, length = np.zeros(n_runs), np.zeros(n_runs, dtype=int)
     terms, lengths = [], []
     for _ in range(n_steps):
-        obs, a = sim.act(thetas)
+        obs = policy.obs_of[s]
+        a = policy.sample(thetas, obs, sim.rng)
         e_sum += policy.grad_log_prob(thetas, obs, a)
-        ret += sim.step(a)
+        s, r, *_ = sim.step(a)
+        ret += r
         length += 1
-        done = sim.s == i_star
+        done = s == i_star
         if done.any():
             charge = b * length[done] if form == "renewal" else b      # b T, or b once
             terms.append((ret[done] - charge)[:, None, None] * e_sum[done])
@@ -148,7 +154,8 @@ def reinforce(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_ru
     """
     alpha = check_real("alpha", alpha, low=0.0, low_open=True)
     kappa = check_real("baseline_rate", baseline_rate, low=0.0, high=1.0, low_open=True, high_open=True)
-    i_star = check_state(mdp, reset_state)
+    exact.check_model(mdp, policy)
+    i_star = check_index("reset_state", reset_state, mdp.n_states)
     n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
     if fixed_baseline is not None:
         fixed_baseline = check_real("fixed_baseline", fixed_baseline)
@@ -156,21 +163,24 @@ def reinforce(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_ru
     if fixed_baseline is not None and baseline0 != 0.0:
         raise ValueError("baseline0 is the start of the adaptive baseline; it cannot be combined with "
                          f"fixed_baseline (got baseline0={baseline0!r}, fixed_baseline={fixed_baseline!r})")
-    sim = Simulator(mdp, policy, n_runs, rng, np.eye(mdp.n_states)[i_star])     # step 1: s_0 = i*
-    theta = initial_theta(policy, theta0, n_runs)                                 # step 1
+    theta = policy.batch_theta(theta0, n_runs)                                    # step 1
+    rec = Recorder(mdp, policy, n_steps, n_evals, "REINFORCE")
+    g = as_generator(rng)
+    sim = mdp.simulator(n_runs, np.eye(mdp.n_states)[i_star], rng=g)              # step 1
+    s, _ = sim.reset()                                                            # step 1: s_0 = i*
     e_sum = np.zeros_like(theta)                                                  # step 1
     adv = np.zeros(n_runs)                                                        # step 1
     r_bar = np.full(n_runs, baseline0 if fixed_baseline is None else fixed_baseline)   # step 1
-    rec = Recorder(mdp, policy, n_steps, n_evals, "REINFORCE")
     for t in range(n_steps):                                      # step 2
         rec.record(t, theta)
-        obs, a = sim.act(theta)                                   # step 2.1
+        obs = policy.obs_of[s]                                    # step 2.1
+        a = policy.sample(theta, obs, g)                          # step 2.1
         e_sum += policy.grad_log_prob(theta, obs, a)             # step 2.1: e(t), summed over the episode
-        r = sim.step(a)                                           # step 2.2
+        s, r, *_ = sim.step(a)                                    # step 2.2
         adv += r - r_bar                                          # step 2.2: r(t) - r_bar(t), summed: per-step baseline
         if fixed_baseline is None:
             r_bar = kappa * r + (1 - kappa) * r_bar               # step 2.3: (3.4)
-        done = sim.s == i_star                                    # step 2.4
+        done = s == i_star                                        # step 2.4
         if done.any():
             theta[done] += alpha * adv[done, None, None] * e_sum[done]   # step 2.4: (3.5), summed over a renewal cycle
             e_sum[done], adv[done] = 0.0, 0.0                     # step 2.4
