@@ -1,3 +1,4 @@
+import re
 import warnings
 
 import numpy as np
@@ -46,7 +47,7 @@ def test_to_mdp_matches_sampled_transitions():
     counts = np.zeros(env.n_cells)
     env.reset(seed=1)
     for _ in range(n):
-        env._s = s
+        env.reset(options={"start": s})          # the same random stream: a start given draws nothing
         counts[env.step(a)[0]] += 1
     p_hat = counts / n
     se = np.sqrt(P[s, a] * (1 - P[s, a]) / n)
@@ -110,8 +111,8 @@ def test_render_ansi():
     ("#####\n#SxG#\n#####", {}, ValueError, r"only '#', '.', 'S', 'G'; found \['x'\]"),
     ("#####\n.S.G#\n#####", {}, ValueError, "enclosed by walls"),
     ("#####\n#S..#\n#####", {}, ValueError, "needs at least one goal cell"),
-    (TINY, {"slip": 1.5}, ValueError, r"slip must be a probability in \[0, 1\]; got 1.5"),
-    (TINY, {"max_steps": 0}, ValueError, "max_steps must be a positive integer; got 0"),
+    (TINY, {"slip": 1.5}, ValueError, r"slip must satisfy 0 <= slip <= 1; got 1.5"),
+    (TINY, {"max_steps": 0}, ValueError, "max_steps must be an integer >= 1; got 0"),
     (TINY, {"render_mode": "human"}, ValueError, "render_mode must be None or 'ansi'"),
 ])
 def test_bad_construction(grid, kwargs, exc, msg):
@@ -130,3 +131,27 @@ def test_bad_step_and_goal():
         env.to_mdp(goal=(0, 0))
     with pytest.raises(ValueError, match=r"goal must be a cell index in \[0, 3\)"):
         env.to_mdp(goal=9)
+
+
+def test_step_after_the_episode_ended_raises_until_reset():
+    """Old: the goal reward with terminated=True on every step after the end. Now: RuntimeError(ENDED)."""
+    from gymnasium.utils.env_checker import check_env
+
+    from course_lib.envs.episode import ENDED
+
+    env = GridWorld(TINY, goal_reward=1.0, step_reward=0.0)
+    env.reset(seed=0, options={"start": (1, 2)})
+    _, r, term, trunc, _ = env.step(1)              # east, into the goal
+    assert (r, term, trunc) == (1.0, True, False)
+    with pytest.raises(RuntimeError, match=re.escape(ENDED)):
+        env.step(1)
+    env.reset(seed=0)
+    env.step(0)                                     # usable again after reset
+    short = GridWorld(TINY, max_steps=1)
+    short.reset(seed=0, options={"start": (1, 1)})
+    assert short.step(3)[3]                         # truncated
+    with pytest.raises(RuntimeError, match=re.escape(ENDED)):
+        short.step(3)
+    check_env(GridWorld(TINY), skip_render_check=True)
+    with pytest.raises(ValueError, match="goal_reward must be a finite real"):
+        GridWorld(TINY, goal_reward=np.nan)

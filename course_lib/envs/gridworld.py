@@ -5,13 +5,13 @@ hindsight chapter.
 """
 from __future__ import annotations
 
-import numbers
-
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from .._checks import check_bool, check_index, check_int, check_real
 from ..mdp import FiniteMDP
+from .episode import check_step
 
 __all__ = ["GridWorld", "DEFAULT_MAP", "BARRIER_MAP", "MOVES", "ACTION_NAMES"]
 
@@ -105,10 +105,11 @@ class GridWorld(gym.Env):
         border = np.concatenate([chars[0], chars[-1], chars[:, 0], chars[:, -1]])
         if (border != "#").any():
             raise ValueError("grid must be enclosed by walls '#' on all four sides")
-        if not isinstance(slip, numbers.Real) or not 0.0 <= slip <= 1.0:
-            raise ValueError(f"slip must be a probability in [0, 1]; got {slip!r}")
-        if isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral) or max_steps < 1:
-            raise ValueError(f"max_steps must be a positive integer; got {max_steps!r}")
+        slip = check_real("slip", slip, low=0, high=1)
+        step_reward, goal_reward = check_real("step_reward", step_reward), check_real("goal_reward", goal_reward)
+        max_steps = check_int("max_steps", max_steps)
+        goal_conditioned, goal_anywhere = check_bool("goal_conditioned", goal_conditioned), check_bool(
+            "goal_anywhere", goal_anywhere)
         if render_mode not in (None, "ansi"):
             raise ValueError(f"render_mode must be None or 'ansi'; got {render_mode!r}")
 
@@ -144,7 +145,7 @@ class GridWorld(gym.Env):
         else:
             self.observation_space = cell_space
         self._s = self._goal = None
-        self._t = 0
+        self._t, self._ended = 0, False
 
     # ------------------------------------------------------------ exact model
     def move_probabilities(self) -> np.ndarray:
@@ -187,9 +188,11 @@ class GridWorld(gym.Env):
             if cell not in self.index:
                 raise ValueError(f"{name} {cell} is not a free cell of the grid")
             return self.index[cell]
-        if isinstance(cell, bool) or not isinstance(cell, numbers.Integral) or not 0 <= cell < self.n_cells:
-            raise ValueError(f"{name} must be a cell index in [0, {self.n_cells}) or a free (row, col); got {cell!r}")
-        return int(cell)
+        try:
+            return check_index(name, cell, self.n_cells, shape=())
+        except ValueError:
+            raise ValueError(f"{name} must be a cell index in [0, {self.n_cells}) or a free (row, col); "
+                             f"got {cell!r}") from None
 
     # ------------------------------------------------------------ gym API
     def _obs(self):
@@ -208,12 +211,11 @@ class GridWorld(gym.Env):
             else:
                 pool = self.goals if not self.goal_anywhere else [i for i in range(self.n_cells) if i != self._s]
                 self._goal = int(self.np_random.choice(pool))
-        self._t = 0
+        self._t, self._ended = 0, False
         return self._obs(), {}
 
     def step(self, action):
-        if self._s is None:
-            raise RuntimeError("call reset() before step()")
+        check_step(self._s is not None, self._ended)
         if not self.action_space.contains(action):
             raise ValueError(f"action must be an integer in {{0, 1, 2, 3}}; got {action!r}")
         a = int(action)
@@ -225,6 +227,7 @@ class GridWorld(gym.Env):
         terminated = self._s in goals
         reward = self.goal_reward if terminated else self.step_reward
         truncated = (not terminated) and self._t >= self.max_steps
+        self._ended = terminated or truncated
         return self._obs(), reward, terminated, truncated, {}
 
     def compute_reward(self, achieved_goal, desired_goal, info=None):
