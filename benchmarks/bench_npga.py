@@ -14,7 +14,8 @@ import numpy as np
 
 from _timing import best_of  # benchmarks/_timing.py (scripts run from benchmarks/)
 
-from course_lib.envs.mountain_car import P_MAX, P_MIN, V_MAX, mountain_car_step
+from course_lib.envs.mountain_car import MountainCarBatch
+from course_lib.experiments.mountain_car import scaled_inputs
 from course_lib.npga import SoftmaxNetwork
 
 
@@ -22,15 +23,15 @@ def learn(n_runs, n_steps, seed):
     g = np.random.default_rng(seed)
     net = SoftmaxNetwork(2, 10, 2, n_runs=n_runs, rng=g)
     z = net.zeros_like()
-    p, v = g.uniform(P_MIN, P_MAX, n_runs), g.uniform(-V_MAX, V_MAX, n_runs)
-    thrusts = np.array([-1.0, 1.0])
+    cars = MountainCarBatch(n_runs, 2, rng=g, kernel="numpy")   # as experiments.mountain_car.npga
+    obs, _ = cars.reset()
     for _ in range(n_steps):
-        y = np.stack([(p - P_MIN) / (P_MAX - P_MIN) * 2 - 1, v / V_MAX], axis=1)
+        y = scaled_inputs(obs[:, 0], obs[:, 1])
         h, _, probs = net.forward(y)
         a = net.sample(probs, g)
         grad = net.grad_log_prob(y, h, probs, a)
-        p, v, reached = mountain_car_step(p, v, thrusts[a])
-        z = net.olpomdp_step(z, grad, np.where(reached, 1.0, -1.0), alpha=1e-3, beta=0.99)
+        obs, r, *_ = cars.step(a)
+        z = net.olpomdp_step(z, grad, r, alpha=1e-3, beta=0.99)
 
 
 def main():

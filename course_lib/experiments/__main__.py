@@ -20,14 +20,12 @@ import subprocess
 import sys
 import time
 from datetime import datetime, timezone
-from pathlib import Path
 
 import numpy as np
 
 from . import mountain_car as mc
 from . import uris
-
-RESULTS = Path(__file__).resolve().parents[2] / "results"
+from .records import RESULTS
 
 FIGURES = {
     "fig6_8": {
