@@ -248,3 +248,9 @@ def test_simulator_reward_and_draw_order():
         mdp.simulator(2, [1.5, -0.5, 0, 0])
     with pytest.raises(ValueError, match=r"mu0\b"):
         mdp.simulator(2, [1, 0])
+
+
+def test_greedy_policy_refuses_a_negative_tolerance():
+    """Old: tol=-1 was accepted (no action within -1 of the max: every row picked action 0). Now: ValueError."""
+    with pytest.raises(ValueError, match=r"tol must satisfy 0 <= tol; got -1"):
+        two_state().greedy_policy(np.eye(2), tol=-1)

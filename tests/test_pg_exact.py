@@ -206,3 +206,14 @@ def test_gpomdp_variance_rejects_bad_input(kwargs, name):
     mdp, pol, theta = random_pomdp(12)
     with pytest.raises(ValueError, match=name):
         exact.gpomdp_variance(mdp, pol, theta, **kwargs)
+
+
+def test_discounted_objective_checks_mu0_as_its_gradient_does():
+    """Old: discounted_objective accepted a mu0 of sum 2, negative or of the wrong length; the gradient refused it."""
+    mdp, pol, theta = random_pomdp()
+    mdp = FiniteMDP(mdp.P, mdp.R, 0.9)
+    S = mdp.n_states
+    for mu0 in (np.full(S, 2.0 / S), np.r_[1.5, -0.5, np.zeros(S - 2)], np.ones(S + 1) / (S + 1)):
+        for f in (exact.discounted_objective, exact.discounted_objective_gradient):
+            with pytest.raises(ValueError, match="mu0"):
+                f(mdp, pol, theta, mu0)

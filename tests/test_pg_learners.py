@@ -202,3 +202,12 @@ def test_reinforce_baseline0_is_validated_and_used():
     b = reinforce(MDP, FULL, alpha=0.1, reset_state=0, n_steps=1, n_runs=3, baseline_rate=0.5, baseline0=0.4,
                   n_evals=2, rng=2)
     assert np.allclose(b.extra["r_bar"] - a.extra["r_bar"], 0.2, rtol=0, atol=1e-15)
+
+
+def test_learners_refuse_a_bad_start_distribution():
+    """Old: the learners' simulator accepted mu0 with negative entries, the wrong length or a sum of 2."""
+    for mu0 in (np.array([1.5, -0.5, 0, 0]), np.ones(3) / 3, np.full(4, 0.5)):
+        with pytest.raises(ValueError, match="mu0"):
+            olpomdp(MDP, FULL, alpha=0.1, beta=0.5, n_steps=5, mu0=mu0)
+        with pytest.raises(ValueError, match="mu0"):
+            gpomdp_estimate(MDP, FULL, THETA, beta=0.5, T=5, mu0=mu0)

@@ -90,3 +90,20 @@ def test_complex_theta_gives_exact_derivatives_by_the_complex_step():
     assert np.max(np.abs(lp - pol.grad_log_prob(theta, 1, 2))) < 1e-14
     with pytest.raises(TypeError, match="theta must be real"):
         pol.sample(theta + 0j, 0, rng=0)
+
+
+def test_negative_indices_are_refused():
+    """Old: obs or a = -1 silently meant the last one. Now: ValueError naming the argument."""
+    pol = SoftmaxPolicy(np.eye(3), n_actions=2)
+    theta = np.zeros((3, 2))
+    for call, name in [(lambda: pol.log_prob(theta, -1, 0), "obs"), (lambda: pol.log_prob(theta, 0, -1), "a"),
+                       (lambda: pol.grad_log_prob(theta, 0, -1), "a"), (lambda: pol.logits(theta, -1), "obs"),
+                       (lambda: pol.probs(theta, np.array([0, 3])), "obs")]:
+        with pytest.raises(ValueError, match=rf"{name} must be (an )?integer index"):
+            call()
+    with pytest.raises(ValueError, match="theta must be finite"):
+        pol.probs(np.full((3, 2), np.nan), 0)
+    with pytest.raises(ValueError, match=r"a must have the shape of obs"):
+        pol.log_prob(theta, np.array([0, 1]), 0)
+    with pytest.raises(ValueError, match="theta0 must be finite"):
+        pol.batch_theta(np.full((3, 2), np.inf), 2)
