@@ -216,3 +216,23 @@ def test_batch_without_autoreset_runs_one_episode_per_copy():
         b.step(np.array([0, 0]))
     b.reset(seed=0)
     assert not b.ended.any()
+
+
+def test_step_function_bad_input():
+    with pytest.raises(ValueError, match="p must be finite"):
+        mountain_car_step(np.nan, 0.0, 1.0)
+    with pytest.raises(ValueError, match="p, v and thrust must have broadcastable shapes"):
+        mountain_car_step(np.zeros(3), np.zeros(2), 1.0)
+    with pytest.raises(ValueError, match=r"thrust must lie in \[-1, 1\]"):
+        mountain_car_step(0.0, 0.0, 2.0)
+    with pytest.raises(TypeError, match="thrust must be a real array"):
+        mountain_car_step(0.0, 0.0, "forward")
+
+
+def test_starts_bad_input():
+    from course_lib.envs.mountain_car import mountain_car_starts
+
+    p, v = mountain_car_starts(5, 0)
+    assert p.shape == v.shape == (5,) and (P_MIN <= p).all() and (p < P_MAX).all() and (abs(v) <= V_MAX).all()
+    with pytest.raises(TypeError, match="n must be an integer >= 0; got 2.5"):
+        mountain_car_starts(2.5, 0)

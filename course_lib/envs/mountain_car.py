@@ -53,14 +53,14 @@ _THRUSTS = {2: np.array([-1.0, 1.0]), 3: np.array([-1.0, 0.0, 1.0])}
 
 
 def mountain_car_step(p, v, thrust):
-    """One step of eqs. (6.6)–(6.7), vectorised.
+    """One step of eqs. (6.6)–(6.7), vectorised: the one implementation of the car's physics.
 
     Parameters
     ----------
     p, v : float or ndarray, shape (N,)
-        Position and velocity.
+        Position and velocity (finite; broadcastable against each other and ``thrust``).
     thrust : float or ndarray, shape (N,)
-        :math:`a_t \\in \\{-1, 0, +1\\}`.
+        :math:`a_t \\in \\{-1, 0, +1\\}` (any value in :math:`[-1, 1]` is accepted).
 
     Returns
     -------
@@ -68,6 +68,20 @@ def mountain_car_step(p, v, thrust):
     reached : ndarray of bool, shape (N,)
         ``p_next`` hit the upper bound 0.5 (the goal).
     """
+    p, v, thrust = check_array("p", p), check_array("v", v), check_array("thrust", thrust)
+    try:
+        np.broadcast_shapes(p.shape, v.shape, thrust.shape)
+    except ValueError:
+        raise ValueError(f"p, v and thrust must have broadcastable shapes; got shapes {p.shape}, {v.shape} "
+                         f"and {thrust.shape}") from None
+    if (np.abs(thrust) > 1).any():
+        raise ValueError(f"thrust must lie in [-1, 1]; got values up to {np.abs(thrust).max():g} "
+                         "in magnitude")
+    return _step(p, v, thrust)
+
+
+def _step(p, v, thrust):
+    """:func:`mountain_car_step` without the argument checks (the batch's inner loop)."""
     v_next = np.clip(v + THRUST * thrust - GRAVITY * np.cos(3.0 * p), -V_MAX, V_MAX)  # (6.6)
     p_raw = p + v_next
     p_next = np.clip(p_raw, P_MIN, P_MAX)  # (6.7)
@@ -157,7 +171,7 @@ class MountainCar(gym.Env):
         check_step(self.state is not None, self._ended)
         if isinstance(action, (bool, np.bool_)) or not self.action_space.contains(action):
             raise ValueError(f"action must be an integer in [0, {self.action_space.n}); got {action!r}")
-        p, v, reached = mountain_car_step(self.state[0], self.state[1], self.thrusts[int(action)])
+        p, v, reached = _step(self.state[0], self.state[1], self.thrusts[int(action)])
         self.state = np.array([float(p), float(v)])
         self._t += 1
         terminated = bool(reached)
@@ -298,7 +312,7 @@ class MountainCarBatch(BatchEnv):
         actions = check_batch_actions(actions, self.num_envs, len(self.thrusts))
         if not self.autoreset:
             return self._step_held(actions)
-        self.p, self.v, terminated = mountain_car_step(self.p, self.v, self.thrusts[actions])
+        self.p, self.v, terminated = _step(self.p, self.v, self.thrusts[actions])
         self.t += 1
         truncated = ~terminated & (self.t >= self.max_steps)
         reward = np.where(terminated, 1.0, -1.0)
@@ -315,7 +329,7 @@ class MountainCarBatch(BatchEnv):
         if self.ended.all():
             raise RuntimeError(ENDED)
         live = ~self.ended
-        p2, v2, reached = mountain_car_step(self.p, self.v, self.thrusts[actions])
+        p2, v2, reached = _step(self.p, self.v, self.thrusts[actions])
         self.p, self.v = np.where(live, p2, self.p), np.where(live, v2, self.v)
         self.t += live
         terminated = live & reached
