@@ -166,7 +166,7 @@ def test_pehid_grid_learns_and_is_reproducible():
 def test_pehid_bad_input():
     from course_lib.hindsight.pehid import linear_schedule, pehid_grid
 
-    with pytest.raises(ValueError, match=r"eps_end must satisfy 0.0 <= eps_end <= 0.1; got 0.5"):
+    with pytest.raises(ValueError, match=r"eps_end must satisfy 0 <= eps_end <= eps_start = 0.1; got 0.5"):
         pehid_grid(ENV, n_rounds=2, episodes_per_round=2, K=1, eps_start=0.1, eps_end=0.5)
     with pytest.raises(ValueError, match="n_rounds must be an integer >= 1"):
         pehid_grid(ENV, n_rounds=0, episodes_per_round=2, K=1)

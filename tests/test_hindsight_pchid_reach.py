@@ -56,7 +56,7 @@ def test_pehid_reach_solves_the_task():
     tasks = (rng.uniform(-1, 1, (300, 2)), rng.uniform(-1, 1, (300, 2)))
     _, steps, success = pehid_reach(ENV, n_rounds=3, episodes_per_round=4, K=3, eval_tasks=tasks, rng=0)
     assert steps.tolist() == [200, 400, 600] and success[-1] > 0.98
-    with pytest.raises(ValueError, match=r"sigma_end must satisfy 0.0 <= sigma_end <= 0.1; got 0.5"):
+    with pytest.raises(ValueError, match=r"sigma_end must satisfy 0 <= sigma_end <= sigma_start = 0.1; got 0.5"):
         pehid_reach(ENV, n_rounds=2, episodes_per_round=2, K=1, sigma_start=0.1, sigma_end=0.5)
 
 

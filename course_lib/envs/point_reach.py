@@ -121,6 +121,8 @@ class PointReach(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Start an episode: ``(obs, {"is_success": bool})``; ``options`` may fix ``"state"``, ``"goal"``."""
+        if seed is not None:
+            check_int("seed", seed, low=0)
         if options is not None and not isinstance(options, dict):
             raise ArgumentTypeError(f"options must be a dict or None; got {options!r}")
         unknown = set(options or {}) - {"state", "goal"}

@@ -13,3 +13,5 @@ module              contents
 
 PointReach's physics is :func:`course_lib.envs.point_reach.point_reach_step`; no module here re-writes it.
 """
+
+__all__ = ["pchid", "pchid_reach", "her", "her_reach", "pehid"]

@@ -39,7 +39,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .._checks import ArgumentTypeError, check_choice, check_index, check_int, check_real
+from .._checks import ArgumentTypeError, check_bool, check_choice, check_index, check_int, check_real
 from ..envs.gridworld import GridWorld
 from ..rng import as_generator
 from ..sampling import softmax
@@ -54,7 +54,7 @@ def check_grid_env(env, *, deterministic: bool = True) -> GridWorld:
     """``env`` if it is a :class:`~course_lib.envs.GridWorld` (with ``slip = 0`` if ``deterministic``)."""
     if not isinstance(env, GridWorld):
         raise ArgumentTypeError(f"env must be a GridWorld; got {type(env).__name__}")
-    if deterministic and env.slip != 0:
+    if check_bool("deterministic", deterministic) and env.slip != 0:
         raise ValueError(f"PCHID's k-step solvability needs deterministic dynamics; env.slip = {env.slip}")
     return env
 
@@ -366,6 +366,9 @@ def success_rate(env: GridWorld, policy: Policy, pairs, max_steps: int = 50) -> 
 
 def check_cell_pairs(env: GridWorld, pairs, name: str = "pairs") -> list[np.ndarray]:
     """``pairs = (s, g)``: two arrays of ``env``'s cells of one shape (M,), M >= 1, as int64 arrays."""
+    check_grid_env(env, deterministic=False)
+    if not isinstance(name, str):
+        raise ArgumentTypeError(f"name must be a string; got {name!r}")
     if not isinstance(pairs, (tuple, list)) or len(pairs) != 2:
         raise ArgumentTypeError(f"{name} must be a pair (s, g) of cell arrays; got {type(pairs).__name__}")
     return _cells(env.n_cells, *pairs, names=(f"{name}[0]", f"{name}[1]"), min_pairs=1)

@@ -49,6 +49,7 @@ def check_pairs(x, g, *, names=("x", "g"), arena=(True, False), min_pairs: int =
     ``arena[i]`` requires the i-th array to lie in :math:`[-1, 1]^2`; ``min_pairs`` is the
     fewest pairs accepted (1 where a mean over them is taken).
     """
+    min_pairs = check_int("min_pairs", min_pairs, low=0)
     out = []
     for name, p, inside in zip(names, (x, g), arena):
         p = check_array(name, p, shape=(None, 2))

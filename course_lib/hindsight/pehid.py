@@ -62,7 +62,9 @@ def _check_rounds(n_rounds, episodes_per_round, length, K):
 def _check_schedule(name: str, start, end, high=None):
     """``0 <= end <= start (<= high)``, each checked by name."""
     start = check_real(f"{name}_start", start, low=0.0, high=high)
-    end = check_real(f"{name}_end", end, low=0.0, high=start)
+    end = check_real(f"{name}_end", end, low=0.0)
+    if end > start:
+        raise ValueError(f"{name}_end must satisfy 0 <= {name}_end <= {name}_start = {start}; got {end}")
     return start, end
 
 
@@ -141,8 +143,9 @@ def pehid_grid(env: GridWorld, *, n_rounds: int, episodes_per_round: int, K: int
 
 
 def standing_policy(x, g) -> np.ndarray:
-    """The first round's acting policy on PointReach without its noise: zero action, shape of ``x`` (M, 2)."""
-    return np.zeros(np.shape(x))
+    """The first round's acting policy on PointReach without its noise: zero actions, shape (M, 2)."""
+    x, _ = reach.check_pairs(x, g, arena=(False, False))
+    return np.zeros(x.shape)
 
 
 def pehid_reach(env: PointReach, *, n_rounds: int, episodes_per_round: int, K: int, length: int = 50,
