@@ -122,3 +122,9 @@ def test_pure_step_is_the_environment_step_batched():
 def test_bad_pure_step_and_reward(call, exc, msg):
     with pytest.raises(exc, match=msg):
         call()
+
+
+@pytest.mark.parametrize("seed, exc", [(1.5, TypeError), ("a", TypeError), (-1, ValueError)])
+def test_bad_seed_is_named(seed, exc):
+    with pytest.raises(exc, match="seed must be an integer"):
+        PointReach().reset(seed=seed)

@@ -85,3 +85,9 @@ def test_bad_pehid_grid_arguments():
             pehid_grid(GRID, **(kw | bad))
     with pytest.raises(ValueError, match="needs deterministic dynamics"):
         pehid_grid(GridWorld(BARRIER_MAP, slip=0.1), **kw)
+
+
+def test_standing_policy_checks_its_pairs():
+    assert np.array_equal(standing_policy(np.ones((3, 2)), np.zeros((3, 2))), np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="x must be finite"):
+        standing_policy(np.full((3, 2), np.nan), np.zeros((3, 2)))
