@@ -160,3 +160,51 @@ def test_konda_direction_is_the_mean_step_of_any_critic_with_the_same_projection
         step = np.einsum("sa,sa,sai->i", D, psi @ w1 + 5 * q_perp, psi).reshape(policy.shape)
         np.testing.assert_allclose(step, direction, atol=1e-12)
         np.testing.assert_allclose(step, exact.average_reward_gradient(mdp, policy, theta), atol=1e-12)
+
+
+def test_recurrent_state_must_be_a_state_index():
+    # 2.5 used to be accepted: no state equals 2.5, so the TD(1) trace silently never restarted
+    with pytest.raises(TypeError, match="recurrent_state must be an integer in \\[0, 3\\]"):
+        ac.konda_actor_critic(MDP, FULL, critic_rate=0.1, actor_rate=0.1, n_steps=10, recurrent_state=2.5)
+    with pytest.raises(ValueError, match="recurrent_state must be an integer in \\[0, 3\\]"):
+        ac.konda_actor_critic(MDP, FULL, critic_rate=0.1, actor_rate=0.1, n_steps=10, recurrent_state=-1)
+    r = ac.konda_actor_critic(MDP, FULL, critic_rate=0.1, actor_rate=0.1, n_steps=10, recurrent_state=np.int64(1))
+    assert np.isfinite(r.theta).all()
+
+
+@pytest.mark.parametrize("mu0, msg", [(np.array([2.0, 0, 0, 0]), "mu0 must sum to 1"),
+                                      (np.array([1.5, -0.5, 0, 0]), "mu0 must have non-negative"),
+                                      (np.ones(3) / 3, "mu0 must have shape")])
+def test_start_distribution_is_validated(mu0, msg):
+    with pytest.raises(ValueError, match=msg):
+        ac.kimura_actor_critic(MDP, FULL, alpha_p=0.1, alpha_v=0.1, gamma=0.9, beta=0.9, n_steps=10, mu0=mu0)
+    with pytest.raises(ValueError, match=msg):
+        ac.konda_actor_critic(MDP, FULL, critic_rate=0.1, actor_rate=0.1, n_steps=10, mu0=mu0)
+
+
+def test_initial_parameters_are_validated_separately_from_divergence():
+    with pytest.raises(ValueError, match="theta0"):
+        ac.kimura_actor_critic(MDP, FULL, alpha_p=0.1, alpha_v=0.1, gamma=0.9, beta=0.9, n_steps=10,
+                               theta0=np.full(FULL.shape, np.nan))
+    with pytest.raises(ValueError, match="V0 must have entries of magnitude"):
+        ac.kimura_actor_critic(MDP, FULL, alpha_p=0.1, alpha_v=0.1, gamma=0.9, beta=0.9, n_steps=10, V0=1e300)
+    with pytest.raises(ValueError, match="V0 must"):
+        ac.kimura_actor_critic(MDP, FULL, alpha_p=0.1, alpha_v=0.1, gamma=0.9, beta=0.9, n_steps=10, V0=np.zeros(7))
+    # a critic step size of 1e20 blows V past 1e12 while theta is still moderate: the message names alpha_v
+    with pytest.raises(FloatingPointError, match="critic V.*alpha_v"):
+        ac.kimura_actor_critic(MDP, FULL, alpha_p=1e-6, alpha_v=1e20, gamma=0.9, beta=0.9, n_steps=50, rng=0)
+
+
+def test_rng_none_int_and_generator():
+    kw = dict(alpha_p=0.1, alpha_v=0.1, gamma=0.9, beta=0.9, n_steps=20, n_runs=2)
+    a = ac.kimura_actor_critic(MDP, FULL, rng=5, **kw)
+    b = ac.kimura_actor_critic(MDP, FULL, rng=np.random.default_rng(5), **kw)
+    np.testing.assert_array_equal(a.theta, b.theta)
+    assert np.isfinite(ac.kimura_actor_critic(MDP, FULL, rng=None, **kw).theta).all()
+
+
+def test_kimura_equivalent_validates():
+    with pytest.raises(ValueError, match="gamma"):
+        ac.kimura_equivalent(0.1, 1.0, 0.5)
+    with pytest.raises(TypeError, match="b must"):
+        ac.kimura_equivalent(0.1, 0.9, "0.5")

@@ -87,3 +87,32 @@ def test_critic_part_orthogonal_to_the_features_does_not_change_the_gradient(pol
         np.testing.assert_allclose(cp.gradient_from_critic(MDP, policy, theta, MU0, f + 10 * q_perp),
                                    cp.gradient_from_critic(MDP, policy, theta, MU0, f), atol=1e-12)
         assert np.abs(10 * q_perp).max() > 0.1                                   # the added part is not small
+
+
+def test_an_int_rng_is_converted_once_so_every_iteration_draws_new_numbers():
+    # alpha = 1e-12 leaves the policy unchanged to 1e-12: with the random numbers of the first
+    # iteration reused (the old bug: the generator rebuilt from the int every iteration) the
+    # second step would repeat the first to ~1e-12; with fresh numbers the two batches differ.
+    path = cp.compatible_policy_iteration(MDP, FULL, MU0, alpha=1e-12, n_iters=2, n_episodes=20, horizon=10, rng=7)
+    steps = np.diff(path, axis=0) / 1e-12
+    assert np.abs(steps[0] - steps[1]).max() > 1e-3 * np.abs(steps[0]).max()
+    same = cp.compatible_policy_iteration(MDP, FULL, MU0, alpha=1e-12, n_iters=2, n_episodes=20, horizon=10,
+                                          rng=np.random.default_rng(7))
+    np.testing.assert_array_equal(path, same)
+
+
+def test_inputs_are_validated():
+    with pytest.raises(ValueError, match="mu0 must sum to 1"):
+        cp.compatible_policy_iteration(MDP, FULL, np.full(4, 0.5), alpha=0.1, n_iters=1)
+    with pytest.raises(ValueError, match="theta0"):
+        cp.compatible_policy_iteration(MDP, FULL, MU0, alpha=0.1, n_iters=1, theta0=np.full(FULL.shape, np.inf))
+    with pytest.raises(ValueError, match="mu0 must have shape"):
+        cp.fit_compatible(MDP, FULL, FULL.zeros(), np.full(3, 1 / 3))
+    with pytest.raises(ValueError, match="f must have shape"):
+        cp.gradient_from_critic(MDP, FULL, FULL.zeros(), MU0, np.zeros((4, 3)))
+    with pytest.raises(ValueError, match="weights must be non-negative"):
+        cp.fit_critic(np.ones((4, 2, 3)), np.ones((4, 2)), -np.ones((4, 2)))
+    with pytest.raises(ValueError, match="theta must have shape"):
+        cp.compatible_features(FULL, np.zeros(3))
+    with pytest.raises(FloatingPointError, match="compatible_policy_iteration diverged"):
+        cp.compatible_policy_iteration(MDP, FULL, MU0, alpha=1e20, n_iters=3, n_episodes=5, horizon=5, rng=0)

@@ -52,7 +52,7 @@ def test_monte_carlo_q_is_close_to_exact_and_reproducible():
 def test_bad_inputs():
     with pytest.raises(ValueError, match="shape"):
         jk.observation_q(MDP, ALIASED.obs_of, np.full((4, 2), 0.5))
-    with pytest.raises(ValueError, match="probability"):
+    with pytest.raises(ValueError, match="sum to 1"):
         jk.observation_q(MDP, ALIASED.obs_of, np.full((3, 2), 0.7))
     with pytest.raises(ValueError, match="exceed horizon"):
         jk.mc_observation_q(MDP, ALIASED.obs_of, np.full((3, 2), 0.5), n_steps=10, horizon=20)
@@ -83,7 +83,7 @@ def test_online_jaakkola_bad_inputs():
         jk.jaakkola_online(MDP, ALIASED.obs_of, pi0, epsilon=0.0, horizon=5, q_rate=0.1, n_steps=10)
     with pytest.raises(ValueError, match="q_rate"):
         jk.jaakkola_online(MDP, ALIASED.obs_of, pi0, epsilon=0.1, horizon=5, q_rate=1.5, n_steps=10)
-    with pytest.raises(ValueError, match="pi must"):
+    with pytest.raises(ValueError, match="pi0 must"):
         jk.jaakkola_online(MDP, ALIASED.obs_of, np.full((2, 2), 0.5), epsilon=0.1, horizon=5, q_rate=0.1,
                            n_steps=10)
 
@@ -97,3 +97,19 @@ def test_truncated_q_starts_at_the_reward_and_tends_to_the_differential_q():
     np.testing.assert_allclose(one, r_m - eta, atol=1e-12)
     np.testing.assert_allclose(jk.truncated_observation_q(MDP, ALIASED.obs_of, pi, 300), Q, atol=1e-10)
     assert np.abs(jk.truncated_observation_q(MDP, ALIASED.obs_of, pi, 3) - Q).max() > 1e-3
+
+
+def test_observation_map_tolerance_and_estimate_are_validated():
+    pi = np.full((3, 2), 0.5)
+    with pytest.raises(ValueError, match="obs_of must be integer index"):
+        jk.observation_q(MDP, np.array([0, 1, -1, 2]), pi)            # -1 never means "the last observation"
+    with pytest.raises(TypeError, match="obs_of must be integer"):
+        jk.observation_q(MDP, np.array([0, 1, 1.5, 2]), pi)
+    with pytest.raises(ValueError, match="tol must"):
+        jk.jaakkola(MDP, ALIASED.obs_of, pi, epsilon=0.1, n_iters=1, tol=-1.0)
+    with pytest.raises(TypeError, match="estimate must"):
+        jk.jaakkola(MDP, ALIASED.obs_of, pi, epsilon=0.1, n_iters=1, estimate=3)
+    with pytest.raises(ValueError, match="estimate must return"):
+        jk.jaakkola(MDP, ALIASED.obs_of, pi, epsilon=0.1, n_iters=1, estimate=lambda p: np.zeros(3))
+    with pytest.raises(TypeError, match="v must be a real array"):
+        jk.project_simplex("0.5")

@@ -74,3 +74,31 @@ def test_complex_step_through_the_cart():
     # the clip as written equals np.clip on real input
     raw = np.linspace(-8, 8, 33)
     np.testing.assert_array_equal(np.where(np.abs(raw) <= 5.0, raw, np.sign(raw) * 5.0), np.clip(raw, -5, 5))
+
+
+def test_model_arguments_are_validated():
+    cart = pg.NoisyCart()
+    np.testing.assert_array_equal(cart.sample_starts(3, 0), cart.sample_starts(3, np.random.default_rng(0)))
+    assert cart.sample_starts(2, None).shape == (2, 2)                       # rng may be None or an int
+    assert pg.NoisyCart(u_max=np.inf).u_max == np.inf                        # no clip
+    with pytest.raises(ValueError, match="dt must"):
+        pg.NoisyCart(dt=-0.1)
+    with pytest.raises(ValueError, match="u_max must"):
+        pg.NoisyCart(u_max=0.0)
+    s = pg.draw_scenarios(cart, 3, 4, rng=0)
+    with pytest.raises(ValueError, match="noise must have shape"):
+        cart.returns(np.ones(2), s.starts, s.noise[:2])
+    with pytest.raises(ValueError, match="gamma must"):
+        pg.pegasus_value(cart, np.ones(2), s, gamma=1.5)
+    with pytest.raises(TypeError, match="scenarios must be Scenarios"):
+        pg.pegasus_value(cart, np.ones(2), (s.starts, s.noise))
+    with pytest.raises(ValueError, match="starts and noise"):
+        pg.Scenarios(np.zeros((2, 2)), np.zeros((3, 4, 1)))
+    with pytest.raises(TypeError, match="model must provide"):
+        pg.draw_scenarios("cart", 3, 4)
+    with pytest.raises(ValueError, match="bounds must hold 2 pairs"):
+        pg.pegasus_search(cart, 3, 4, [1.0, 0.5], bounds=[(0, 1)])
+    with pytest.raises(ValueError, match="bounds\\[1\\] must satisfy low <= high"):
+        pg.pegasus_search(cart, 3, 4, [1.0, 0.5], bounds=[(0, 1), (2, 1)])
+    with pytest.raises(ValueError, match="n must"):
+        pg.fresh_value(cart, np.ones(2), 1, 4)                               # a standard error needs n >= 2

@@ -52,3 +52,8 @@ def test_every_implementation_exists_and_every_linked_section_is_a_book_label():
         assert not name or hasattr(obj, name), impl
         for column, cell in cells.items():
             assert cell.label is None or cell.label in labels, f"{method} / {column}: no section {cell.label}"
+
+
+def test_show_thesis_must_be_a_bool():
+    with pytest.raises(TypeError, match="show_thesis must be True or False"):
+        table.table_markdown(show_thesis="no")

@@ -95,3 +95,57 @@ def test_vaps_objective_vanishes_at_a_bellman_solution_when_beta_is_zero():
     pi = vp.boltzmann(Q, tau)
     J = MU0 @ MDP.policy_evaluation(pi)
     np.testing.assert_allclose(vp.vaps_objective(MDP, MU0, Q, beta=1.0, tau=tau), -J, rtol=1e-10)
+
+
+@pytest.mark.parametrize("mu0, msg", [(np.array([2.0, 0, 0, 0]), "mu0 must sum to 1"),
+                                      (np.array([1.5, -0.5, 0, 0]), "mu0 must have non-negative"),
+                                      (np.ones(3) / 3, "mu0 must have shape"),
+                                      (np.array([np.nan, 0, 0, 0]), "mu0 must be finite")])
+def test_start_distribution_is_validated_everywhere(mu0, msg):
+    for f in (lambda: vp.vaps(MDP, mu0, alpha=0.1, beta=0.5, n_steps=10),
+              lambda: vp.vaps_episode_updates(MDP, mu0, np.zeros((4, 2)), beta=0.5, n_episodes=3),
+              lambda: vp.vaps_objective(MDP, mu0, np.zeros((4, 2)), beta=0.5)):
+        with pytest.raises(ValueError, match=msg):
+            f()
+
+
+def test_initial_q_is_validated_separately_and_may_be_shared_by_the_runs():
+    with pytest.raises(ValueError, match="Q0 must have shape"):
+        vp.vaps(MDP, MU0, alpha=0.1, beta=0.5, n_steps=10, n_runs=2, Q0=np.zeros((3, 4, 2)))
+    with pytest.raises(ValueError, match="Q0 must be finite"):
+        vp.vaps(MDP, MU0, alpha=0.1, beta=0.5, n_steps=10, Q0=np.full((4, 2), np.nan))
+    Q0 = np.random.default_rng(0).normal(size=(4, 2))
+    a, _ = vp.vaps(MDP, MU0, alpha=0.05, beta=0.5, n_steps=50, n_runs=2, Q0=Q0, rng=1)
+    b, _ = vp.vaps(MDP, MU0, alpha=0.05, beta=0.5, n_steps=50, n_runs=2, Q0=np.stack([Q0, Q0]), rng=1)
+    np.testing.assert_array_equal(a, b)
+
+
+def test_divergence_by_magnitude_is_caught_before_overflow():
+    # alpha = 1e8 takes Q far beyond 1e12 within a few steps, long before it would overflow to inf
+    with pytest.raises(FloatingPointError, match="vaps diverged at step .* exceed 1e\\+12.*alpha"):
+        vp.vaps(MDP, MU0, alpha=1e8, beta=0.0, n_steps=200, rng=0)
+
+
+def test_rng_may_be_none_an_int_or_a_generator():
+    a, _ = vp.vaps(MDP, MU0, alpha=0.05, beta=0.5, n_steps=30, rng=3)
+    b, _ = vp.vaps(MDP, MU0, alpha=0.05, beta=0.5, n_steps=30, rng=np.random.default_rng(3))
+    np.testing.assert_array_equal(a, b)
+    assert np.isfinite(vp.vaps(MDP, MU0, alpha=0.05, beta=0.5, n_steps=30, rng=None)[0]).all()
+
+
+def test_grad_terms_and_boltzmann_validate_their_arguments():
+    Q, s, a = np.zeros((2, 4, 2)), np.array([0, 1]), np.array([1, 0])
+    args = dict(r=np.zeros(2), s2=np.array([1, 2]), terminal=np.array([False, True]), beta=0.5, b=0.0,
+                discount=np.ones(2))
+    with pytest.raises(ValueError, match="s must be integer index"):
+        vp.vaps_grad_terms(Q, 1.0, 0.9, np.array([0, -1]), a, **args)
+    with pytest.raises(ValueError, match="a must"):
+        vp.vaps_grad_terms(Q, 1.0, 0.9, s, np.array([0, 2]), **args)
+    with pytest.raises(TypeError, match="terminal must be a boolean"):
+        vp.vaps_grad_terms(Q, 1.0, 0.9, s, a, **(args | {"terminal": np.array([0, 1])}))
+    with pytest.raises(ValueError, match="tau must"):
+        vp.boltzmann(np.zeros((4, 2)), 0.0)
+    with pytest.raises(ValueError, match="Q must have shape"):
+        vp.sarsa_bellman_residual(MDP, np.zeros((4, 3)), 1.0)
+    with pytest.raises(TypeError, match="mdp must be a FiniteMDP"):
+        vp.sarsa_bellman_residual("corridor", np.zeros((4, 2)), 1.0)

@@ -66,17 +66,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._checks import check_int, check_real
+from .._checks import DIVERGENCE_LIMIT, check_array, check_distribution, check_finite_state, check_int, check_real
 from ..pg import exact
-from ..pg._common import Recorder, Simulator, initial_theta
+from ..pg.results import LearningResult, Recorder
+from ..rng import as_generator
 
 __all__ = ["kimura_actor_critic", "kimura_equivalent", "konda_actor_critic", "kimura_expected_step",
            "konda_expected_step"]
 
 
 def kimura_actor_critic(mdp, policy, *, alpha_p: float, alpha_v: float, gamma: float, beta: float, n_steps: int,
-                        n_runs: int = 1, V0=0.0, theta0=None, n_evals: int = 50, rng=None, mu0=None):
+                        n_runs: int = 1, V0=0.0, theta0=None, n_evals: int = 50, rng=None,
+                        mu0=None) -> LearningResult:
     """Kimura's traced actor-critic (3.26)-(3.30), ``n_runs`` runs at once; ``alpha_v = 0`` freezes the critic at ``V0``.
+
+    ``V0`` is the initial critic: a number, one value per observation (n_obs,) or per run
+    (R, n_obs).  ``theta0``: (K, A), (R, K, A) or ``None`` (zeros).  ``mu0``: start
+    distribution (S,), uniform by default.  The runs step :meth:`FiniteMDP.simulator`.
+    Returns a :class:`~course_lib.pg.results.LearningResult` with ``extra`` ``V`` and ``D``.
 
     Notes
     -----
@@ -88,39 +95,65 @@ def kimura_actor_critic(mdp, policy, *, alpha_p: float, alpha_v: float, gamma: f
     gamma = check_real("gamma", gamma, low=0.0, high=1.0, high_open=True)
     beta = check_real("beta", beta, low=0.0, high=1.0, high_open=True)
     n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
-    sim = Simulator(mdp, policy, n_runs, rng, mu0)
-    theta = initial_theta(policy, theta0, n_runs)
-    V = np.broadcast_to(np.asarray(V0, dtype=float), (n_runs, policy.n_obs)).copy()
+    exact.check_model(mdp, policy)
+    mu0 = _check_mu0(mdp, mu0)
+    theta = policy.batch_theta(theta0, n_runs)
+    V0 = check_array("V0", V0)
+    if V0.shape not in ((), (policy.n_obs,), (n_runs, policy.n_obs)):
+        raise ValueError(f"V0 must be a number or have shape ({policy.n_obs},) or ({n_runs}, {policy.n_obs}); "
+                         f"got shape {V0.shape}")
+    if np.abs(V0).max() > DIVERGENCE_LIMIT:
+        raise ValueError(f"V0 must have entries of magnitude <= {DIVERGENCE_LIMIT:g}; got {np.abs(V0).max():g}")
+    rec = Recorder(mdp, policy, n_steps, n_evals, "Kimura's actor-critic")
+    g = as_generator(rng)
+    sim = mdp.simulator(n_runs, mu0, rng=g)
+    s, _ = sim.reset()
+    V = np.broadcast_to(V0, (n_runs, policy.n_obs)).copy()
     D = np.zeros_like(theta)                                               # step 1
     runs = np.arange(n_runs)
-    rec = Recorder(mdp, policy, n_steps, n_evals, "Kimura's actor-critic")
     for t in range(n_steps):                                               # step 2
         rec.record(t, theta)
         # step 2.1
-        obs, a = sim.act(theta)
+        obs = policy.obs_of[s]
+        a = policy.sample(theta, obs, g)
         D = policy.grad_log_prob(theta, obs, a) + beta * D                 # (3.27)-(3.28)
         # step 2.2
-        r = sim.step(a)
-        y_next = policy.obs_of[sim.s]
+        s, r, *_ = sim.step(a)
+        y_next = policy.obs_of[s]
         # step 2.3
         td = r + gamma * V[runs, y_next] - V[runs, obs]                    # (3.26)
         # step 2.4
         theta = theta + alpha_p * td[:, None, None] * D                    # (3.29)-(3.30)
         # step 2.5
         V[runs, obs] += alpha_v * td                                       # TD(0) critic
+        if not np.abs(V).max() <= DIVERGENCE_LIMIT:                        # NaN fails the comparison too
+            check_finite_state(V, step=t, learner="Kimura's actor-critic (critic V)",
+                               cause="reduce the critic's step size alpha_v")
     rec.record(n_steps, theta)
     return rec.result(theta, V=V, D=D)                                     # step 3
 
 
-def kimura_equivalent(alpha_p: float, gamma: float, b: float):
+def _check_mu0(mdp, mu0):
+    """``None`` (uniform, the simulator's default) or a start distribution (S,)."""
+    return None if mu0 is None else check_distribution("mu0", mu0, shape=(mdp.n_states,))
+
+
+def kimura_equivalent(alpha_p: float, gamma: float, b: float) -> tuple[float, float]:
     """``(alpha, baseline)`` for :func:`course_lib.pg.kimura.kimura` that reproduce the frozen-critic actor-critic."""
+    alpha_p = check_real("alpha_p", alpha_p, low=0.0, low_open=True)
+    gamma = check_real("gamma", gamma, low=0.0, high=1.0, high_open=True)
+    b = check_real("b", b)
     return alpha_p / (1.0 - gamma), (1.0 - gamma) * b
 
 
 def konda_actor_critic(mdp, policy, *, critic_rate: float, actor_rate: float, n_steps: int, lam=None,
                        recurrent_state: int = 0, C: float = 10.0, n_runs: int = 1, theta0=None, n_evals: int = 50,
-                       rng=None, mu0=None):
+                       rng=None, mu0=None) -> LearningResult:
     """Konda & Tsitsiklis' actor-critic (3.31)-(3.36); ``lam=None`` is the TD(1) critic (3.34), else TD(lam) (3.35).
+
+    ``recurrent_state`` is the state :math:`x^*` where the TD(1) trace restarts (an index in
+    ``[0, S)``); ``C`` bounds the actor's step through :math:`\\Gamma`.  ``theta0``, ``mu0`` and
+    the result as for :func:`kimura_actor_critic`; ``extra`` holds ``w`` and ``eta_hat``.
 
     Notes
     -----
@@ -135,20 +168,25 @@ def konda_actor_critic(mdp, policy, *, critic_rate: float, actor_rate: float, n_
         lam = check_real("lam", lam, low=0.0, high=1.0, high_open=True)
     C = check_real("C", C, low=0.0, low_open=True)
     n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
-    if not 0 <= recurrent_state < mdp.n_states:
-        raise ValueError(f"recurrent_state must be a state of the MDP (0..{mdp.n_states - 1}); got {recurrent_state}")
-    sim = Simulator(mdp, policy, n_runs, rng, mu0)
-    theta = initial_theta(policy, theta0, n_runs)
+    exact.check_model(mdp, policy)
+    recurrent_state = check_int("recurrent_state", recurrent_state, low=0, high=mdp.n_states - 1)
+    mu0 = _check_mu0(mdp, mu0)
+    theta = policy.batch_theta(theta0, n_runs)
+    rec = Recorder(mdp, policy, n_steps, n_evals, "Konda's actor-critic")
+    g = as_generator(rng)
+    sim = mdp.simulator(n_runs, mu0, rng=g)
+    s, _ = sim.reset()
     M = int(np.prod(policy.shape))
     w, eta_hat = np.zeros((n_runs, M)), np.zeros(n_runs)                  # r_0 and alpha_0 of the thesis
-    obs, a = sim.act(theta)                                                # X_0, U_0 ~ pi_{theta_0}
+    obs = policy.obs_of[s]
+    a = policy.sample(theta, obs, g)                                       # X_0, U_0 ~ pi_{theta_0}
     Z = policy.grad_log_prob(theta, obs, a).reshape(n_runs, M)             # step 1
-    rec = Recorder(mdp, policy, n_steps, n_evals, "Konda's actor-critic")
     for t in range(n_steps):                                               # step 2
         rec.record(t, theta)
         # step 2.1
-        r = sim.step(a)                                                    # reward of (X_k, U_k); X_{k+1}
-        obs_next, a_next = sim.act(theta)                                  # U_{k+1} ~ pi_{theta_k}
+        s, r, *_ = sim.step(a)                                             # reward of (X_k, U_k); X_{k+1}
+        obs_next = policy.obs_of[s]
+        a_next = policy.sample(theta, obs_next, g)                         # U_{k+1} ~ pi_{theta_k}
         # step 2.2
         # every feature of step k is taken at theta_k, and both updates use w_k = r_k
         both = policy.grad_log_prob(np.concatenate([theta, theta]), np.concatenate([obs, obs_next]),
@@ -164,9 +202,12 @@ def konda_actor_critic(mdp, policy, *, critic_rate: float, actor_rate: float, n_
         eta_hat = eta_hat + critic_rate * (r - eta_hat)                              # (3.31)
         # step 2.6
         w = w + critic_rate * d[:, None] * Z                                         # (3.32): r_k + gamma_k d_k Z_k
+        if not np.abs(w).max() <= DIVERGENCE_LIMIT:                                  # NaN fails the comparison too
+            check_finite_state(w, step=t, learner="Konda's actor-critic (critic w)",
+                               cause="reduce the critic's step size critic_rate")
         # step 2.7
         if lam is None:                                                              # (3.34)
-            Z = np.where((sim.s == recurrent_state)[:, None], phi_next, Z + phi_next)
+            Z = np.where((s == recurrent_state)[:, None], phi_next, Z + phi_next)
         else:                                                                        # (3.35)
             Z = lam * Z + phi_next
         theta, obs, a = theta_next, obs_next, a_next
@@ -176,10 +217,8 @@ def konda_actor_critic(mdp, policy, *, critic_rate: float, actor_rate: float, n_
 
 def _state_action_chain(mdp, policy, theta):
     """``(P, D, Psi, pi)``: the chain on pairs (SA, SA), stationary pair weights (SA,), features (SA, M)."""
-    exact._check(mdp, policy)
-    theta = np.asarray(theta, dtype=float)
-    if theta.shape != policy.shape:
-        raise ValueError(f"theta must have shape {policy.shape}; got {theta.shape}")
+    exact.check_model(mdp, policy)
+    theta = check_array("theta", theta, shape=policy.shape)
     pi = policy.state_matrix(theta)
     S, A = pi.shape
     P = (mdp.P[:, :, :, None] * pi[None, None]).reshape(S * A, S * A)
@@ -198,16 +237,14 @@ def kimura_expected_step(mdp, policy, theta, V, *, gamma: float, beta: float) ->
     gamma = check_real("gamma", gamma, low=0.0, high=1.0, high_open=True)
     beta = check_real("beta", beta, low=0.0, high=1.0, high_open=True)
     P, D, psi, pi = _state_action_chain(mdp, policy, theta)
-    V = np.asarray(V, dtype=float)
-    if V.shape != (policy.n_obs,):
-        raise ValueError(f"V must have one value per observation, shape ({policy.n_obs},); got {V.shape}")
+    V = check_array("V", V, shape=(policy.n_obs,))
     v_s = V[policy.obs_of]                                                  # V(y(s)), (S,)
     delta = mdp.R + gamma * mdp.P @ v_s - v_s[:, None]                      # mean TD error (3.26) given (s, a)
     u = np.linalg.solve(np.eye(len(D)) - beta * P, delta.reshape(-1))       # sum_k beta^k E[delta_{t+k} | s_t, a_t]
     return (psi.T @ (D * u)).reshape(policy.shape)
 
 
-def konda_expected_step(mdp, policy, theta, *, lam=None):
+def konda_expected_step(mdp, policy, theta, *, lam=None) -> tuple[np.ndarray, np.ndarray]:
     r"""Konda's critic fixed point and the actor's mean direction (3.36) at fixed ``theta``.
 
     ``lam=None`` is TD(1) (3.34): :math:`\Psi w` is the :math:`D`-weighted projection of the

@@ -22,9 +22,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import ArgumentTypeError, check_array, check_distribution, check_finite_state, check_int, check_real
 from ..pg import exact
-from .._checks import check_int, check_real
-from ..pg._common import Simulator, initial_theta
+from ..policies import SoftmaxPolicy
+from ..rng import as_generator
 
 __all__ = ["compatible_features", "fit_compatible", "gradient_from_critic", "fit_critic",
            "compatible_policy_iteration"]
@@ -35,8 +36,19 @@ def _discounted_weights(mdp, pi, mu0):
     return mdp.discounted_state_distribution(pi, mu0) / (1.0 - mdp.gamma)
 
 
+def _check_theta(policy, theta):
+    return check_array("theta", theta, shape=policy.shape)
+
+
+def _check_mu0(mdp, mu0):
+    return check_distribution("mu0", mu0, shape=(mdp.n_states,))
+
+
 def compatible_features(policy, theta) -> np.ndarray:
-    """:math:`\\psi(s,a) = \\nabla_\\theta\\ln\\pi(s,a)` flattened, shape (S, A, K*A)."""
+    """:math:`\\psi(s,a) = \\nabla_\\theta\\ln\\pi(s,a)` flattened, shape (S, A, K*A), at ``theta`` (K, A)."""
+    if not isinstance(policy, SoftmaxPolicy):
+        raise ArgumentTypeError(f"policy must be a SoftmaxPolicy; got {type(policy).__name__}")
+    theta = _check_theta(policy, theta)
     pi = policy.state_matrix(theta)
     return (policy.state_grad(theta) / pi[:, :, None, None]).reshape(*pi.shape, -1)
 
@@ -46,15 +58,21 @@ def fit_critic(features, q, weights) -> np.ndarray:
 
     ``features`` (S, A, M), ``q`` and ``weights`` (S, A); returns ``w`` (M,) (minimum norm).
     """
-    X = np.asarray(features, float).reshape(-1, np.shape(features)[-1])
-    sw = np.sqrt(np.asarray(weights, float).reshape(-1))
-    w, *_ = np.linalg.lstsq(X * sw[:, None], np.asarray(q, float).reshape(-1) * sw, rcond=None)
+    features = check_array("features", features, shape=(None, None, None))
+    q = check_array("q", q, shape=features.shape[:2])
+    weights = check_array("weights", weights, shape=features.shape[:2])
+    if (weights < 0).any():
+        raise ValueError(f"weights must be non-negative; got a minimum of {weights.min():.3g}")
+    X = features.reshape(-1, features.shape[-1])
+    sw = np.sqrt(weights.reshape(-1))
+    w, *_ = np.linalg.lstsq(X * sw[:, None], q.reshape(-1) * sw, rcond=None)
     return w
 
 
 def fit_compatible(mdp, policy, theta, mu0) -> np.ndarray:
     """The compatible :math:`w` fitted to the exact :math:`Q^\\pi` under :math:`d^\\pi(s)\\pi(s,a)`, shape (K*A,)."""
-    exact._check(mdp, policy)
+    exact.check_model(mdp, policy)
+    theta, mu0 = _check_theta(policy, theta), _check_mu0(mdp, mu0)
     pi = policy.state_matrix(theta)
     q = mdp.q_from_v(mdp.policy_evaluation(pi))
     return fit_critic(compatible_features(policy, theta), q, _discounted_weights(mdp, pi, mu0)[:, None] * pi)
@@ -62,9 +80,11 @@ def fit_compatible(mdp, policy, theta, mu0) -> np.ndarray:
 
 def gradient_from_critic(mdp, policy, theta, mu0, f) -> np.ndarray:
     """:math:`\\sum_s d^\\pi(s)\\sum_a\\nabla\\pi(s,a) f(s,a)` — the step direction of (3.25) for any critic ``f`` (S, A)."""
-    exact._check(mdp, policy)
+    exact.check_model(mdp, policy)
+    theta, mu0 = _check_theta(policy, theta), _check_mu0(mdp, mu0)
+    f = check_array("f", f, shape=(mdp.n_states, mdp.n_actions))
     pi = policy.state_matrix(theta)
-    return np.einsum("s,sakb,sa->kb", _discounted_weights(mdp, pi, mu0), policy.state_grad(theta), np.asarray(f))
+    return np.einsum("s,sakb,sa->kb", _discounted_weights(mdp, pi, mu0), policy.state_grad(theta), f)
 
 
 def compatible_policy_iteration(mdp, policy, mu0, *, alpha: float, n_iters: int, n_episodes: int = 200,
@@ -77,7 +97,9 @@ def compatible_policy_iteration(mdp, policy, mu0, *, alpha: float, n_iters: int,
     :math:`d^\pi\pi` weighting), estimates :math:`F` by the same average of
     :math:`\psi\psi^T`, and steps :math:`\theta \leftarrow \theta + \alpha F w` (3.25).
 
-    Returns the parameters after each iteration, shape (n_iters + 1, K, A).
+    Returns the parameters after each iteration, shape (n_iters + 1, K, A).  The episodes of
+    an iteration are ``n_episodes`` copies of :meth:`FiniteMDP.simulator`, all drawing from
+    one generator made from ``rng`` once, at entry (so every iteration draws new numbers).
 
     Notes
     -----
@@ -86,22 +108,27 @@ def compatible_policy_iteration(mdp, policy, mu0, *, alpha: float, n_iters: int,
     :math:`\sum_s d^\pi(s)\sum_a\nabla\pi(s,a)f_w(s,a)` of (3.25) with the un-normalised
     :math:`d^\pi` (the normal equations of the fit: chapter 5's corollary ``ch05-cor-natural``).
     """
-    exact._check(mdp, policy)
+    exact.check_model(mdp, policy)
+    mu0 = _check_mu0(mdp, mu0)
     alpha = check_real("alpha", alpha, low=0.0, low_open=True)
-    n_iters, n_episodes, horizon = check_int("n_iters", n_iters), check_int("n_episodes", n_episodes), check_int("horizon", horizon)
-    theta = initial_theta(policy, theta0, 1)[0]                          # step 1
+    n_iters, n_episodes = check_int("n_iters", n_iters), check_int("n_episodes", n_episodes)
+    horizon = check_int("horizon", horizon)
+    theta = policy.batch_theta(theta0, 1)[0]                             # step 1
     path = [theta.copy()]
-    g = np.random.default_rng() if rng is None else rng
+    g = as_generator(rng)                                                # once: a Generator, not its seed
     discount = mdp.gamma ** np.arange(horizon)
-    for _ in range(n_iters):                                             # step 2
+    for it in range(n_iters):                                            # step 2
         # step 2.1
-        sim = Simulator(mdp, policy, n_episodes, g, mu0)
+        sim = mdp.simulator(n_episodes, mu0, rng=g)
+        s, _ = sim.reset()
         thetas = np.broadcast_to(theta, (n_episodes, *policy.shape))
         psis, rewards = [], []
         for t in range(horizon):
-            obs, a = sim.act(thetas)
+            obs = policy.obs_of[s]
+            a = policy.sample(thetas, obs, g)
             psis.append(policy.grad_log_prob(thetas, obs, a).reshape(n_episodes, -1))
-            rewards.append(sim.step(a))
+            s, r, *_ = sim.step(a)
+            rewards.append(r)
         psi, r = np.stack(psis, 1), np.stack(rewards, 1)                 # (N, H, K*A), (N, H)
         # step 2.2
         G = np.flip(np.cumsum(np.flip(r * discount, 1), 1), 1) / discount  # returns-to-go, discounted from t
@@ -114,7 +141,6 @@ def compatible_policy_iteration(mdp, policy, mu0, *, alpha: float, n_iters: int,
         F = (X * wts[:, None]).T @ X / n_episodes
         # step 2.5
         theta = theta + alpha * (F @ w).reshape(policy.shape)
-        if not np.all(np.isfinite(theta)):
-            raise FloatingPointError("compatible_policy_iteration diverged; reduce alpha")
+        check_finite_state(theta[None], step=it + 1, learner="compatible_policy_iteration")
         path.append(theta.copy())
     return np.array(path)                                                # step 3

@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..mdp import FiniteMDP
-from .._checks import check_int, check_real
+from .._checks import ArgumentTypeError, check_array, check_distribution, check_index, check_int, check_real
 from ..rng import as_generator
 from ..sampling import categorical_from_uniforms, inverse_cdf
 
@@ -41,8 +41,10 @@ __all__ = ["project_simplex", "observation_q", "truncated_observation_q", "mc_ob
 
 
 def project_simplex(v) -> np.ndarray:
-    """Euclidean projection of each row of ``v`` (..., A) onto the probability simplex."""
-    v = np.asarray(v, dtype=float)
+    """Euclidean projection of each row of ``v`` (..., A) onto the probability simplex; shape of ``v``."""
+    v = check_array("v", v)
+    if v.ndim == 0 or v.shape[-1] == 0:
+        raise ArgumentTypeError(f"v must be an array with at least one entry on its last axis; got shape {v.shape}")
     u = -np.sort(-v, axis=-1)
     css = np.cumsum(u, axis=-1) - 1.0
     k = np.arange(1, v.shape[-1] + 1)
@@ -51,20 +53,26 @@ def project_simplex(v) -> np.ndarray:
     return np.maximum(v - tau, 0.0)
 
 
-def _check_policy(pi, n_obs, n_actions):
-    pi = np.asarray(pi, dtype=float)
-    if pi.shape != (n_obs, n_actions):
-        raise ValueError(f"pi must have shape (n_obs, A) = {(n_obs, n_actions)}; got {pi.shape}")
-    if np.any(pi < -1e-12) or np.max(np.abs(pi.sum(1) - 1)) > 1e-9:
-        raise ValueError("pi must hold a probability distribution over actions for every observation")
-    return pi
+def _check_problem(mdp, obs_of, pi, name="pi"):
+    """Validate ``mdp``, ``obs_of`` (S,) and the policy table ``pi`` (n_obs, A), ``n_obs = max(obs_of) + 1``.
+
+    Observations are numbered ``0 .. n_obs - 1`` with ``n_obs <= S`` (``-1`` never means the last).
+    """
+    if not isinstance(mdp, FiniteMDP):
+        raise ArgumentTypeError(f"mdp must be a FiniteMDP; got {type(mdp).__name__}")
+    obs_of = check_index("obs_of", obs_of, mdp.n_states, shape=(mdp.n_states,))
+    n_obs = int(obs_of.max()) + 1
+    pi = check_array(name, pi)
+    if pi.shape != (n_obs, mdp.n_actions):
+        raise ValueError(f"{name} must have shape (n_obs, A) = {(n_obs, mdp.n_actions)} (obs_of names {n_obs} "
+                         f"observations); got shape {pi.shape}")
+    return obs_of, check_distribution(name, pi)
 
 
 def observation_q(mdp: FiniteMDP, obs_of, pi):
     """Exact ``(Q, V, eta, d_obs)`` on observations: Q (n_obs, A), V and d_obs (n_obs,)."""
-    obs_of = np.asarray(obs_of)
-    n_obs = obs_of.max() + 1
-    pi = _check_policy(pi, n_obs, mdp.n_actions)
+    obs_of, pi = _check_problem(mdp, obs_of, pi)
+    n_obs = len(pi)
     pi_s = pi[obs_of]
     P_pi, r_pi = mdp.transition_matrix(pi_s), mdp.reward_vector(pi_s)
     d = mdp.stationary_distribution(pi_s)
@@ -86,9 +94,8 @@ def truncated_observation_q(mdp: FiniteMDP, obs_of, pi, horizon: int) -> np.ndar
     as ``horizon`` grows.  :func:`mc_observation_q` estimates it, except that it uses
     :math:`\hat\eta` for :math:`\eta`.
     """
-    obs_of = np.asarray(obs_of)
-    n_obs = obs_of.max() + 1
-    pi = _check_policy(pi, n_obs, mdp.n_actions)
+    obs_of, pi = _check_problem(mdp, obs_of, pi)
+    n_obs = len(pi)
     horizon = check_int("horizon", horizon)
     pi_s = pi[obs_of]
     P_pi, r_pi = mdp.transition_matrix(pi_s), mdp.reward_vector(pi_s)
@@ -114,13 +121,18 @@ def mc_observation_q(mdp: FiniteMDP, obs_of, pi, *, n_steps: int, horizon: int, 
     running estimate); a float ``eta`` is used instead for every path (e.g. the true
     :math:`\eta`, to separate the bias of :math:`\hat\eta` from that of truncation).  The
     returned ``eta_hat`` is the mean over paths of their mean reward over all ``n_steps``.
+
+    The path is drawn here with :func:`course_lib.sampling.inverse_cdf`, not by
+    :meth:`FiniteMDP.simulator`: its start states are uniform integers (``rng.integers``),
+    which the simulator's ``reset`` (an inverse-CDF draw from ``mu0`` at ``rng.random``)
+    cannot reproduce, and the simulator takes no start states as a reset option.
     """
-    obs_of = np.asarray(obs_of)
-    n_obs = obs_of.max() + 1
-    pi = _check_policy(pi, n_obs, mdp.n_actions)
-    n_steps, horizon, n_runs = check_int("n_steps", n_steps), check_int("horizon", horizon), check_int("n_runs", n_runs)
+    obs_of, pi = _check_problem(mdp, obs_of, pi)
+    n_obs = len(pi)
+    horizon, n_runs = check_int("horizon", horizon), check_int("n_runs", n_runs)
+    n_steps = check_int("n_steps", n_steps)
     if n_steps <= horizon:
-        raise ValueError(f"n_steps ({n_steps}) must exceed horizon ({horizon})")
+        raise ValueError(f"n_steps must exceed horizon ({horizon}); got {n_steps}")
     if eta is not None:
         eta = check_real("eta", eta)
     g = as_generator(rng)
@@ -157,14 +169,16 @@ def jaakkola(mdp: FiniteMDP, obs_of, pi0, *, epsilon: float, n_iters: int, tol: 
     Implements Algorithm ``ch05-alg-jaakkola`` (chapter 5): step *k* of the box is the code
     marked ``# step k``.  :func:`jaakkola_online` is the on-line version, not boxed.
     """
+    obs_of, pi = _check_problem(mdp, obs_of, pi0, "pi0")
     epsilon = check_real("epsilon", epsilon, low=0.0, low_open=True)
     n_iters = check_int("n_iters", n_iters)
-    obs_of = np.asarray(obs_of)
-    pi = _check_policy(pi0, obs_of.max() + 1, mdp.n_actions).copy()
+    tol = check_real("tol", tol, low=0.0)
+    if estimate is not None and not callable(estimate):
+        raise ArgumentTypeError(f"estimate must be None or a function pi -> Q; got {type(estimate).__name__}")
     policies, etas = [pi.copy()], [observation_q(mdp, obs_of, pi)[2]]      # step 1
     for _ in range(n_iters):                                               # step 2
         # step 2.1
-        Q = observation_q(mdp, obs_of, pi)[0] if estimate is None else estimate(pi)
+        Q = observation_q(mdp, obs_of, pi)[0] if estimate is None else _estimated(estimate, pi)
         # step 2.2
         adv = Q - (pi * Q).sum(1, keepdims=True)
         # (3.16): an improving action exists only where it is not already taken with probability 1
@@ -179,6 +193,13 @@ def jaakkola(mdp: FiniteMDP, obs_of, pi0, *, epsilon: float, n_iters: int, tol: 
     return policies, np.array(etas)                                        # step 3
 
 
+def _estimated(estimate, pi):
+    Q = np.asarray(estimate(pi))
+    if Q.shape != pi.shape or not np.issubdtype(Q.dtype, np.number) or not np.isfinite(Q).all():
+        raise ValueError(f"estimate must return finite Q-values of shape {pi.shape}; got {Q.dtype} {Q.shape}")
+    return Q
+
+
 def jaakkola_online(mdp: FiniteMDP, obs_of, pi0, *, epsilon: float, horizon: int, q_rate: float, n_steps: int,
                     n_runs: int = 1, n_evals: int = 50, rng=None):
     r"""On-line (3.16)-(3.17): the policy moves at every step while the Monte-Carlo Q-values are being computed.
@@ -190,14 +211,19 @@ def jaakkola_online(mdp: FiniteMDP, obs_of, pi0, *, epsilon: float, horizon: int
     :math:`\pi(\cdot|m_t)` takes the step (3.17) with those current estimates, projected onto the
     simplex.  Returns ``(steps, eta, pi)``: checkpoints (E,), the exact :math:`\eta` of every run's
     policy there (R, E), and the final policies (R, n_obs, A).
+
+    The paths are drawn here with :func:`course_lib.sampling.inverse_cdf`, not by
+    :meth:`FiniteMDP.simulator`: their start states are uniform integers (``rng.integers``),
+    which the simulator's ``reset`` (an inverse-CDF draw from ``mu0`` at ``rng.random``)
+    cannot reproduce, and the simulator takes no start states as a reset option.
     """
     epsilon = check_real("epsilon", epsilon, low=0.0, low_open=True)
     q_rate = check_real("q_rate", q_rate, low=0.0, low_open=True, high=1.0)
     horizon, n_steps, n_runs = check_int("horizon", horizon), check_int("n_steps", n_steps), check_int("n_runs", n_runs)
     n_evals = check_int("n_evals", n_evals, low=2)
-    obs_of = np.asarray(obs_of)
-    n_obs, A = obs_of.max() + 1, mdp.n_actions
-    pi = np.repeat(_check_policy(pi0, n_obs, A)[None], n_runs, 0)          # (R, n_obs, A)
+    obs_of, pi0 = _check_problem(mdp, obs_of, pi0, "pi0")
+    n_obs, A = len(pi0), mdp.n_actions
+    pi = np.repeat(pi0[None], n_runs, 0)                                   # (R, n_obs, A)
     g = as_generator(rng)
     cum_P = np.cumsum(mdp.P, axis=2)
     runs = np.arange(n_runs)

@@ -21,8 +21,9 @@ import numpy as np
 
 from scipy.optimize import minimize
 
-from .._checks import check_int
+from .._checks import ArgumentTypeError, check_array, check_int, check_real
 from ..rng import as_generator
+from ..stats import mean_se
 
 __all__ = ["Scenarios", "SearchResult", "draw_scenarios", "pegasus_value", "pegasus_search", "fresh_value",
            "NoisyCart"]
@@ -34,13 +35,34 @@ class Scenarios:
     starts: np.ndarray
     noise: np.ndarray
 
+    def __post_init__(self):
+        starts = check_array("starts", self.starts)
+        noise = check_array("noise", self.noise)
+        if starts.ndim != 2 or noise.ndim != 3 or len(starts) != len(noise) or len(starts) == 0:
+            raise ValueError(f"starts and noise must have shapes (n, state_dim) and (n, horizon, noise_dim) with "
+                             f"the same n >= 1; got shapes {starts.shape} and {noise.shape}")
+
     @property
     def n(self) -> int:
+        """Number of scenarios."""
         return len(self.starts)
+
+
+def _check_model(model) -> None:
+    """A simulation model: ``sample_starts(n, rng)``, ``noise_dim`` and ``returns(theta, starts, noise, gamma)``."""
+    missing = [k for k in ("sample_starts", "noise_dim", "returns") if not hasattr(model, k)]
+    if missing:
+        raise ArgumentTypeError(f"model must provide sample_starts, noise_dim and returns (e.g. NoisyCart); "
+                                f"got {type(model).__name__} without {', '.join(missing)}")
+
+
+def _check_gamma(gamma) -> float:
+    return check_real("gamma", gamma, low=0.0, high=1.0)
 
 
 def draw_scenarios(model, n: int, horizon: int, rng=None) -> Scenarios:
     """``n`` scenarios for ``model`` (which provides ``sample_starts(n, rng)`` and ``noise_dim``)."""
+    _check_model(model)
     n, horizon = check_int("n", n), check_int("horizon", horizon)
     g = as_generator(rng)
     starts = model.sample_starts(n, g)
@@ -53,7 +75,11 @@ def draw_scenarios(model, n: int, horizon: int, rng=None) -> Scenarios:
 
 def pegasus_value(model, theta, scenarios: Scenarios, gamma: float = 1.0) -> float:
     """:math:`\\hat V(\\theta)` of (3.37): the mean discounted return over the fixed scenarios."""
-    return float(model.returns(np.asarray(theta, dtype=float), scenarios.starts, scenarios.noise, gamma).mean())
+    _check_model(model)
+    if not isinstance(scenarios, Scenarios):
+        raise ArgumentTypeError(f"scenarios must be Scenarios (from draw_scenarios); got {type(scenarios).__name__}")
+    theta = check_array("theta", theta, shape=(None,))
+    return float(model.returns(theta, scenarios.starts, scenarios.noise, _check_gamma(gamma)).mean())
 
 
 @dataclass(frozen=True)
@@ -117,21 +143,47 @@ def pegasus_search(model, n: int, horizon: int, x0, *, bounds=None, gamma: float
     early returns wherever it stopped).  The returned ``value`` is optimistic: judge
     ``theta`` on fresh scenarios with :func:`fresh_value`.
     """
+    x0 = check_array("x0", x0, shape=(None,))
+    gamma = _check_gamma(gamma)
+    if bounds is not None:
+        bounds = _check_bounds(bounds, len(x0))
     scenarios = draw_scenarios(model, n, horizon, rng)                     # step 1
 
     def negative_value(theta):                                              # step 2
         return -pegasus_value(model, theta, scenarios, gamma)
 
-    res = minimize(negative_value, x0=np.asarray(x0, dtype=float), method="L-BFGS-B", bounds=bounds)  # step 3
+    res = minimize(negative_value, x0=x0, method="L-BFGS-B", bounds=bounds)  # step 3
     return SearchResult(np.asarray(res.x), float(-res.fun), scenarios, int(res.nfev),  # step 4
                         bool(res.success), str(res.message))
 
 
-def fresh_value(model, theta, n: int, horizon: int, gamma: float = 1.0, rng=None):
-    """Mean and standard error of the return on ``n`` freshly drawn scenarios (an honest evaluation)."""
+def _check_bounds(bounds, dim):
+    """``bounds``: ``dim`` pairs ``(low, high)`` with ``low <= high`` (``None`` for an open end)."""
+    try:
+        pairs = [tuple(b) for b in bounds]
+    except TypeError:
+        raise ArgumentTypeError(f"bounds must be a sequence of (low, high) pairs; got {bounds!r}") from None
+    if len(pairs) != dim or any(len(p) != 2 for p in pairs):
+        raise ValueError(f"bounds must hold {dim} pairs (low, high), one per parameter; got {bounds!r}")
+    for k, (lo, hi) in enumerate(pairs):
+        lo = None if lo is None else check_real(f"bounds[{k}][0]", lo)
+        hi = None if hi is None else check_real(f"bounds[{k}][1]", hi)
+        if lo is not None and hi is not None and lo > hi:
+            raise ValueError(f"bounds[{k}] must satisfy low <= high; got ({lo}, {hi})")
+    return bounds
+
+
+def fresh_value(model, theta, n: int, horizon: int, gamma: float = 1.0, rng=None) -> tuple[float, float]:
+    """Mean and standard error (:func:`course_lib.stats.mean_se`) of the return on ``n >= 2`` fresh scenarios.
+
+    An honest evaluation of ``theta``, on scenarios no search has seen.
+    """
+    _check_model(model)
+    theta = check_array("theta", theta, shape=(None,))
+    n, gamma = check_int("n", n, low=2), _check_gamma(gamma)
     s = draw_scenarios(model, n, horizon, rng)
-    r = model.returns(np.asarray(theta, dtype=float), s.starts, s.noise, gamma)
-    return float(r.mean()), float(r.std(ddof=1) / np.sqrt(n))
+    m, se = mean_se(model.returns(theta, s.starts, s.noise, gamma))
+    return float(m), float(se)
 
 
 class NoisyCart:
@@ -149,17 +201,25 @@ class NoisyCart:
 
     state_dim, noise_dim, n_weights = 2, 1, 2
 
-    def __init__(self, *, dt=0.1, sigma=2.0, u_max=5.0):
-        self.dt, self.sigma, self.u_max = dt, sigma, u_max
+    def __init__(self, *, dt: float = 0.1, sigma: float = 2.0, u_max: float = 5.0):
+        self.dt = check_real("dt", dt, low=0.0, low_open=True)
+        self.sigma = check_real("sigma", sigma, low=0.0)
+        if isinstance(u_max, (float, np.floating)) and u_max == np.inf:
+            self.u_max = u_max                                   # no clip
+        else:
+            self.u_max = check_real("u_max", u_max, low=0.0, low_open=True)
 
-    def sample_starts(self, n, rng):
-        return rng.uniform(-1, 1, (n, 2))
+    def sample_starts(self, n: int, rng=None) -> np.ndarray:
+        """``n`` start states uniform in :math:`[-1, 1]^2`, shape (n, 2)."""
+        return as_generator(rng).uniform(-1, 1, (check_int("n", n), 2))
 
-    def returns(self, theta, starts, noise, gamma=1.0):
-        theta = np.asarray(theta, dtype=complex if np.iscomplexobj(theta) else float)
-        if theta.shape != (2,):
-            raise ValueError(f"theta must have shape (2,); got {theta.shape}")
-        x, v = np.array(starts, dtype=float).T
+    def returns(self, theta, starts, noise, gamma: float = 1.0) -> np.ndarray:
+        """Discounted return of ``theta`` (2,) (real or complex) on each scenario: starts (n, 2), noise (n, H, 1); (n,)."""
+        theta = check_array("theta", theta, shape=(2,), allow_complex=True)
+        starts = check_array("starts", starts, shape=(None, 2))
+        noise = check_array("noise", noise, shape=(len(starts), None, 1))
+        gamma = _check_gamma(gamma)
+        x, v = starts.T
         total = np.zeros(len(x), dtype=theta.dtype)
         for t in range(noise.shape[1]):
             raw = -theta[0] * x - theta[1] * v

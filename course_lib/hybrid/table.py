@@ -16,6 +16,8 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+from .._checks import check_bool
+
 __all__ = ["COLUMNS", "STATUSES", "Cell", "ROWS", "table_markdown", "disagreements", "not_demonstrated"]
 
 COLUMNS = ("Performance analysis", "Biased est.", "Use of a model", "Hybrid or pure", "On-line")
@@ -117,13 +119,13 @@ def _link(label: str) -> str:
     return f"{_PAGE[label[:4]]}#{label}"
 
 
-def disagreements():
+def disagreements() -> list[tuple[str, str, str, str]]:
     """(method, column, thesis, book) for every ``"disputed"`` cell."""
     return [(m, c, x.thesis, x.book) for m, (_, cells) in ROWS.items() for c, x in cells.items()
             if x.status == "disputed"]
 
 
-def not_demonstrated():
+def not_demonstrated() -> list[tuple[str, str, str]]:
     """(method, column, thesis) for every cell that is the thesis's claim, not tested in the book."""
     return [(m, c, x.thesis) for m, (_, cells) in ROWS.items() for c, x in cells.items()
             if x.status == "not demonstrated"]
@@ -140,6 +142,7 @@ def _render(x: Cell, show_thesis: bool) -> str:
 
 def table_markdown(show_thesis: bool = True) -> str:
     """Markdown for the regenerated table: linked entries, disputed ones bold with the thesis's struck through."""
+    show_thesis = check_bool("show_thesis", show_thesis)
     head = "| Method | " + " | ".join(COLUMNS) + " |\n|" + "---|" * (len(COLUMNS) + 1) + "\n"
     rows = [f"| `{method}` | " + " | ".join(_render(cells[c], show_thesis) for c in COLUMNS) + " |"
             for method, (_, cells) in ROWS.items()]

@@ -43,7 +43,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..mdp import FiniteMDP
-from .._checks import check_int, check_real
+from .._checks import (DIVERGENCE_LIMIT, ArgumentTypeError, check_array, check_distribution, check_finite_state,
+                       check_index, check_int, check_real)
 from ..rng import as_generator
 from ..sampling import categorical_from_uniforms, inverse_cdf, softmax
 
@@ -59,6 +60,13 @@ def boltzmann(Q, tau: float) -> np.ndarray:
     >>> boltzmann(np.array([[0.0, np.log(3.0)]]), 1.0).round(12).tolist()
     [[0.25, 0.75]]
     """
+    Q = check_array("Q", Q)
+    if Q.ndim == 0:
+        raise ArgumentTypeError("Q must be an array with actions on its last axis; got a scalar")
+    return _boltzmann(Q, check_real("tau", tau, low=0.0, low_open=True))
+
+
+def _boltzmann(Q, tau):
     return softmax(np.asarray(Q, dtype=float) / tau)
 
 
@@ -68,10 +76,52 @@ def _score(pi_s, a, tau):
 
 
 def vaps_grad_terms(Q, tau, gamma, s, a, r, s2, terminal, beta, b, discount):
-    """Error (3.20) and its gradient for one batched transition; returns ``eps`` (R,), ``d_eps`` (R, S, A)."""
+    """Error (3.20) and its gradient for one batched transition of ``R`` runs.
+
+    Parameters
+    ----------
+    Q : array_like, shape (R, S, A)
+        Weights of each run.
+    tau, gamma, beta, b : float
+        Temperature (> 0), discount and mixing weight (in [0, 1]), baseline.
+    s, a, s2 : array_like of int, shape (R,)
+        The transition ``s --a--> s2`` of each run.
+    r : array_like, shape (R,)
+        Its reward.
+    terminal : array_like of bool, shape (R,)
+        Whether ``s2`` is terminal (its value is then 0).
+    discount : float or array_like, shape (R,)
+        :math:`\\gamma^{t-1}` of (3.20), >= 0.
+
+    Returns
+    -------
+    eps : ndarray, shape (R,)
+    d_eps : ndarray, shape (R, S, A)
+    delta : ndarray, shape (R,)
+        The expected TD error.
+    """
+    Q = check_array("Q", Q, shape=(None, None, None))
+    R_, S, A = Q.shape
+    tau = check_real("tau", tau, low=0.0, low_open=True)
+    gamma, beta = check_real("gamma", gamma, low=0.0, high=1.0), check_real("beta", beta, low=0.0, high=1.0)
+    b = check_real("b", b)
+    s, s2 = check_index("s", s, S, shape=(R_,)), check_index("s2", s2, S, shape=(R_,))
+    a = check_index("a", a, A, shape=(R_,))
+    r = check_array("r", r, shape=(R_,))
+    terminal = np.asarray(terminal)
+    if terminal.dtype != bool or terminal.shape != (R_,):
+        raise ArgumentTypeError(f"terminal must be a boolean array of shape ({R_},); got {terminal.dtype} "
+                                f"{terminal.shape}")
+    discount = check_array("discount", discount)
+    if discount.shape not in ((), (R_,)) or (discount < 0).any():
+        raise ValueError(f"discount must be a non-negative number or array of shape ({R_},); got {discount}")
+    return _grad_terms(Q, tau, gamma, s, a, r, s2, terminal, beta, b, discount)
+
+
+def _grad_terms(Q, tau, gamma, s, a, r, s2, terminal, beta, b, discount):
     R_, S, A = Q.shape
     runs = np.arange(R_)
-    pi2 = boltzmann(Q[runs, s2], tau)                                          # (R, A)
+    pi2 = _boltzmann(Q[runs, s2], tau)                                         # (R, A)
     v2 = np.where(terminal, 0.0, (pi2 * Q[runs, s2]).sum(1))
     delta = r + gamma * v2 - Q[runs, s, a]                                     # expected TD error
     # d/dQ(s2, b) of sum_a' pi(a'|s2) Q(s2, a') = pi(b) (1 + (Q(s2, b) - V(s2)) / tau)
@@ -83,71 +133,96 @@ def vaps_grad_terms(Q, tau, gamma, s, a, r, s2, terminal, beta, b, discount):
     return eps, d_eps, delta
 
 
-def _episodes(mdp, mu0, n_runs, rng):
-    cum_P = np.cumsum(mdp.P, axis=2)
-    terminal_states = np.array([np.allclose(mdp.P[s, :, s], 1) and np.allclose(mdp.R[s], 0) for s in range(mdp.n_states)])
+def _check_mdp(mdp) -> None:
+    if not isinstance(mdp, FiniteMDP):
+        raise ArgumentTypeError(f"mdp must be a FiniteMDP; got {type(mdp).__name__}")
+
+
+def _terminal_states(mdp, mu0):
+    """Validate an episodic ``mdp`` and a start distribution ``mu0`` on its non-terminal states.
+
+    Returns the terminal states (absorbing, zero reward), bool (S,), and ``mu0`` as floats (S,).
+    """
+    _check_mdp(mdp)
+    terminal_states = np.array([np.allclose(mdp.P[s, :, s], 1) and np.allclose(mdp.R[s], 0)
+                                for s in range(mdp.n_states)])
     if not terminal_states.any():
-        raise ValueError("VAPS needs an episodic MDP: at least one absorbing, zero-reward terminal state")
-    mu0 = np.asarray(mu0, dtype=float)
-    if mu0.shape != (mdp.n_states,) or np.any(mu0[terminal_states] > 0):
-        raise ValueError("mu0 must be a distribution over the MDP's non-terminal states")
+        raise ValueError("mdp must be episodic for VAPS: at least one absorbing, zero-reward terminal state")
+    mu0 = check_distribution("mu0", mu0, shape=(mdp.n_states,))
+    if np.any(mu0[terminal_states] > 0):
+        raise ValueError(f"mu0 must be a distribution over the MDP's non-terminal states; it puts mass on the "
+                         f"terminal states {np.flatnonzero(terminal_states & (mu0 > 0)).tolist()}")
+    return terminal_states, mu0
 
-    def start(n):
-        return inverse_cdf(np.repeat(np.cumsum(mu0)[None], n, 0), rng.random(n))
 
-    def step(s, a):
-        return inverse_cdf(cum_P[s, a], rng.random(len(s)))
-    return terminal_states, start, step
+def _check_q(Q, mdp):
+    return check_array("Q", Q, shape=(mdp.n_states, mdp.n_actions))
 
 
 def vaps(mdp: FiniteMDP, mu0, *, alpha: float, beta: float, tau: float = 1.0, baseline: float = 0.0,
          n_steps: int, horizon: int = 100, n_runs: int = 1, Q0=None, rng=None):
     """On-line VAPS (3.18)-(3.23), ``n_runs`` runs at once; episodes restart from ``mu0`` at the goal or after ``horizon`` steps.
 
+    ``Q0`` is the initial Q-table, (S, A) for every run or (R, S, A); zeros by default.
     Returns ``Q`` (R, S, A) and the episode returns completed by each run (list of arrays).
 
     Notes
     -----
     Implements Algorithm ``ch05-alg-vaps`` (chapter 5): step *k* of the box is the code marked
     ``# step k``.
+
+    The transitions are drawn here with :func:`course_lib.sampling.inverse_cdf`, not by
+    :meth:`FiniteMDP.simulator`: at an episode's end this learner draws start states for
+    *all* ``n_runs`` runs (one uniform each, kept only for the runs that restart), whereas the
+    simulator's auto-reset draws one uniform per restarting run only -- a different stream,
+    hence different numbers, as soon as ``n_runs > 1``.
     """
+    terminal_states, mu0 = _terminal_states(mdp, mu0)
     alpha = check_real("alpha", alpha, low=0.0, low_open=True)
     beta = check_real("beta", beta, low=0.0, high=1.0)
     tau = check_real("tau", tau, low=0.0, low_open=True)
+    baseline = check_real("baseline", baseline)
     n_steps, horizon, n_runs = check_int("n_steps", n_steps), check_int("horizon", horizon), check_int("n_runs", n_runs)
+    shape = (n_runs, mdp.n_states, mdp.n_actions)
+    if Q0 is None:
+        Q = np.zeros(shape)                                                     # step 1
+    else:
+        Q0 = check_array("Q0", Q0)
+        if Q0.shape not in (shape, shape[1:]):
+            raise ValueError(f"Q0 must have shape {shape[1:]} or {shape}; got shape {Q0.shape}")
+        Q = np.broadcast_to(Q0, shape).copy()
     g = as_generator(rng)
-    terminal_states, start, step = _episodes(mdp, mu0, n_runs, g)
-    Q = np.zeros((n_runs, mdp.n_states, mdp.n_actions)) if Q0 is None else np.array(Q0, dtype=float)   # step 1
+    cum_P, cum_mu0 = np.cumsum(mdp.P, axis=2), np.repeat(np.cumsum(mu0)[None], n_runs, 0)
     runs = np.arange(n_runs)
-    s = start(n_runs)
-    a = categorical_from_uniforms(boltzmann(Q[runs, s], tau), g.random(n_runs))
+    s = inverse_cdf(cum_mu0, g.random(n_runs))
+    a = categorical_from_uniforms(_boltzmann(Q[runs, s], tau), g.random(n_runs))
     E = np.zeros_like(Q)
-    E[runs, s] += _score(boltzmann(Q[runs, s], tau), a, tau)
+    E[runs, s] += _score(_boltzmann(Q[runs, s], tau), a, tau)
     k, ret = np.zeros(n_runs, dtype=int), np.zeros(n_runs)
     returns = []
-    for _ in range(n_steps):                                                    # step 2
+    for t in range(n_steps):                                                    # step 2
         # step 2.1
         r = mdp.R[s, a]
-        s2 = step(s, a)
+        s2 = inverse_cdf(cum_P[s, a], g.random(n_runs))
         terminal = terminal_states[s2]
         discount = mdp.gamma ** k
         ret += discount * r
         # step 2.2
-        eps, d_eps, _ = vaps_grad_terms(Q, tau, mdp.gamma, s, a, r, s2, terminal, beta, baseline, discount)
+        eps, d_eps, _ = _grad_terms(Q, tau, mdp.gamma, s, a, r, s2, terminal, beta, baseline, discount)
         # step 2.3
         Q = Q - alpha * (d_eps + eps[:, None, None] * E)                        # (3.22)-(3.23)
-        if not np.all(np.isfinite(Q)):
-            raise FloatingPointError("vaps diverged (NaN/inf Q-values); reduce alpha")
+        if not np.abs(Q).max() <= DIVERGENCE_LIMIT:                             # NaN fails the comparison too
+            check_finite_state(Q, step=t, learner="vaps")
         # step 2.4
         ended = terminal | (k + 1 >= horizon)
         if ended.any():
             returns.append(ret[ended].copy())
             ret[ended] = 0.0
-        s = np.where(ended, start(n_runs), s2) if ended.any() else s2
+        s = np.where(ended, inverse_cdf(cum_mu0, g.random(n_runs)), s2) if ended.any() else s2
         k = np.where(ended, 0, k + 1)
         E[ended] = 0.0
         # step 2.5
-        pi_s = boltzmann(Q[runs, s], tau)
+        pi_s = _boltzmann(Q[runs, s], tau)
         a = categorical_from_uniforms(pi_s, g.random(n_runs))
         E[runs, s] += _score(pi_s, a, tau)                                      # (3.18)-(3.19)
     return Q, returns                                                           # step 3
@@ -158,27 +233,32 @@ def vaps_episode_updates(mdp: FiniteMDP, mu0, Q, *, beta: float, tau: float = 1.
     """VAPS's summed update :math:`-\\sum_t[\\partial\\epsilon + \\epsilon e_t]` over whole episodes at *fixed* ``Q`` (S, A).
 
     Returns one summed update per episode, shape (n_episodes, S, A); its mean is the
-    expected per-episode step divided by :math:`\\alpha`.
+    expected per-episode step divided by :math:`\\alpha`.  The episodes are ``n_episodes``
+    copies of :meth:`FiniteMDP.simulator`, each summed until it enters a terminal state
+    (or for ``horizon`` steps).
     """
+    terminal_states, mu0 = _terminal_states(mdp, mu0)
+    Q = _check_q(Q, mdp)
     beta = check_real("beta", beta, low=0.0, high=1.0)
+    tau = check_real("tau", tau, low=0.0, low_open=True)
+    baseline = check_real("baseline", baseline)
     n_episodes, horizon = check_int("n_episodes", n_episodes), check_int("horizon", horizon)
     g = as_generator(rng)
-    terminal_states, start, step = _episodes(mdp, mu0, n_episodes, g)
-    Qb = np.broadcast_to(np.asarray(Q, dtype=float), (n_episodes, mdp.n_states, mdp.n_actions))
-    pi = boltzmann(Q, tau)
+    sim = mdp.simulator(n_episodes, mu0, rng=g)                   # no auto-reset: an ended episode is masked
+    Qb = np.broadcast_to(Q, (n_episodes, mdp.n_states, mdp.n_actions))
+    pi = _boltzmann(Q, tau)
     cum_pi = np.cumsum(pi, axis=1)
     runs = np.arange(n_episodes)
-    s = start(n_episodes)
+    s, _ = sim.reset()
     a = inverse_cdf(cum_pi[s], g.random(n_episodes))
     E = np.zeros_like(Qb)
     E[runs, s] += _score(pi[s], a, tau)
     alive = np.ones(n_episodes, dtype=bool)
     total = np.zeros_like(Qb)
     for k in range(horizon):
-        r = mdp.R[s, a]
-        s2 = step(s, a)
+        s2, r, *_ = sim.step(a)
         terminal = terminal_states[s2]
-        eps, d_eps, _ = vaps_grad_terms(Qb, tau, mdp.gamma, s, a, r, s2, terminal, beta, baseline, mdp.gamma ** k)
+        eps, d_eps, _ = _grad_terms(Qb, tau, mdp.gamma, s, a, r, s2, terminal, beta, baseline, mdp.gamma ** k)
         total -= alive[:, None, None] * (d_eps + eps[:, None, None] * E)
         alive &= ~terminal
         if not alive.any():
@@ -191,8 +271,10 @@ def vaps_episode_updates(mdp: FiniteMDP, mu0, Q, *, beta: float, tau: float = 1.
 
 def sarsa_bellman_residual(mdp: FiniteMDP, Q, tau: float) -> np.ndarray:
     """:math:`Q(s,a) - [r(s,a) + \\gamma\\sum_{s'}P(s'|s,a)\\sum_{a'}\\pi(a'|s')Q(s',a')]` for the Boltzmann policy of Q; (S, A)."""
-    Q = np.asarray(Q, dtype=float)
-    v = (boltzmann(Q, tau) * Q).sum(-1)
+    _check_mdp(mdp)
+    Q = _check_q(Q, mdp)
+    tau = check_real("tau", tau, low=0.0, low_open=True)
+    v = (_boltzmann(Q, tau) * Q).sum(-1)
     return Q - (mdp.R + mdp.gamma * mdp.P @ v)
 
 
@@ -208,14 +290,16 @@ def vaps_objective(mdp: FiniteMDP, mu0, Q, *, beta: float, tau: float = 1.0, bas
     (Baird and Moore's derivation); for :math:`0 < \beta < 1` it descends a mixture of a
     Bellman error and the negative return.
     """
+    terminal_states, mu0 = _terminal_states(mdp, mu0)
+    Q = _check_q(Q, mdp)
     beta = check_real("beta", beta, low=0.0, high=1.0)
-    terminal_states, _, _ = _episodes(mdp, mu0, 1, as_generator(0))
-    Q = np.asarray(Q, dtype=float)
-    pi = boltzmann(Q, tau)
+    tau = check_real("tau", tau, low=0.0, low_open=True)
+    baseline = check_real("baseline", baseline)
+    pi = _boltzmann(Q, tau)
     live = ~terminal_states
     P_pi = np.einsum("sa,sat->st", pi, mdp.P)[np.ix_(live, live)]
     visits = np.zeros(mdp.n_states)
-    visits[live] = np.linalg.solve((np.eye(live.sum()) - P_pi).T, np.asarray(mu0, float)[live])
+    visits[live] = np.linalg.solve((np.eye(live.sum()) - P_pi).T, mu0[live])
     N = visits[:, None] * pi                                                  # (S, A)
     v_next = np.where(terminal_states, 0.0, (pi * Q).sum(1))                  # expected Q(s', .) under pi
     delta = mdp.R[:, :, None] + mdp.gamma * v_next[None, None, :] - Q[:, :, None]   # (s, a, s')
@@ -223,5 +307,5 @@ def vaps_objective(mdp: FiniteMDP, mu0, Q, *, beta: float, tau: float = 1.0, bas
     V = np.zeros(mdp.n_states)
     P_all = np.einsum("sa,sat->st", pi, mdp.P)
     V[live] = np.linalg.solve(np.eye(live.sum()) - mdp.gamma * P_all[np.ix_(live, live)], (pi * mdp.R).sum(1)[live])
-    J = float(np.asarray(mu0, float) @ V)
+    J = float(mu0 @ V)
     return (1 - beta) * bellman + beta * (baseline * N.sum() - J)
