@@ -1,4 +1,4 @@
-r"""Two actor-critics: Kimura & Kobayashi's traced actor (3.26)-(3.30) and Konda & Tsitsiklis' (3.31)-(3.36).
+r"""Two actor-critics of chapter 5: Kimura & Kobayashi's (3.26)-(3.30) and Konda & Tsitsiklis' (3.31)-(3.36).
 
 **Kimura's traced actor.**  A TD(0) critic :math:`\tilde V` over observations supplies
 

@@ -1,4 +1,4 @@
-r"""Sutton et al.'s policy-gradient theorem with compatible function approximation, eqs. (3.24)-(3.25).
+r"""Sutton et al.'s policy-gradient theorem with compatible function approximation, (3.24)-(3.25), chapter 5.
 
 For a policy :math:`\pi_\theta` and the discounted start-state objective
 :math:`J(\theta) = \mu_0^T V^\pi`, the policy-gradient theorem {cite}`sutton2000` reads

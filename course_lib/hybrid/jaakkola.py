@@ -1,4 +1,4 @@
-r"""Jaakkola, Singh & Jordan's Monte-Carlo policy improvement for POMDPs, eqs. (3.16)-(3.17).
+r"""Jaakkola, Singh & Jordan's Monte-Carlo policy improvement for POMDPs, eqs. (3.16)-(3.17) (chapter 5).
 
 The policy is a table of action probabilities per *observation*, :math:`\pi(a|m)`.  Its
 values are average-reward (differential) action values on observations,

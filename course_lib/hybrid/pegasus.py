@@ -1,4 +1,4 @@
-r"""Ng & Jordan's PEGASUS: policy search on scenarios with their randomness fixed, eq. (3.37).
+r"""Ng & Jordan's PEGASUS: policy search on scenarios with their randomness fixed, eq. (3.37) (chapter 6).
 
 A stochastic simulator is a deterministic function of its state, action *and random
 numbers*.  PEGASUS {cite}`ng2000` draws the random numbers once — ``n`` *scenarios*, each a

@@ -1,4 +1,4 @@
-r"""Baird & Moore's VAPS with the SARSA-policy error, eqs. (3.18)-(3.23).
+r"""Baird & Moore's VAPS with the SARSA-policy error, eqs. (3.18)-(3.23) (chapter 5).
 
 The weights :math:`w` are a Q-table and the policy is Boltzmann in them,
 :math:`\pi(a|s) \propto \exp(Q(s,a)/\tau)`, so one set of weights is both value function
