@@ -142,7 +142,8 @@ def episode_kernel(W1, b1, W2, b2, zW1, zb1, zW2, zb2, pose, vel, target, prev, 
         total[r] = acc
 
 
-def episode_numba(net, z: dict, batch, uniforms, *, alpha: float, beta: float, offset: float = 0.0) -> np.ndarray:
+def episode_numba(net, z: dict, batch, uniforms, *, alpha: float, beta: float, offset: float = 0.0
+                  ) -> np.ndarray:
     """Drop-in replacement for :func:`~course_lib.experiments.uris.episode_numpy` (same arguments and result).
 
     The arguments are checked by :func:`~course_lib.experiments.uris.check_episode_args`; the
@@ -150,7 +151,8 @@ def episode_numba(net, z: dict, batch, uniforms, *, alpha: float, beta: float, o
     """
     from .uris import check_episode_args
 
-    net, z, batch, uniforms, alpha, beta, offset = check_episode_args(net, z, batch, uniforms, alpha, beta, offset)
+    net, z, batch, uniforms, alpha, beta, offset = check_episode_args(net, z, batch, uniforms, alpha, beta,
+                                                                      offset)
     uniforms = np.ascontiguousarray(uniforms, dtype=float)
     P = net.params
     dyn = np.array([[batch.p[d][c] for c in ("alpha", "beta", "gamma", "delta")] for d in ("surge", "yaw")])

@@ -102,9 +102,11 @@ def check_episode_args(net, z, batch, uniforms, alpha, beta, offset):
     if not isinstance(net, SoftmaxNetwork) or (net.n_in, net.n_hidden, net.n_out) != SHAPE:
         raise TypeError(f"net must be a 4-3-4 SoftmaxNetwork; got {type(net).__name__}")
     if net.n_runs != batch.num_envs:
-        raise ValueError(f"net must have one network per vehicle ({batch.num_envs}); got n_runs = {net.n_runs}")
+        raise ValueError(f"net must have one network per vehicle ({batch.num_envs}); "
+                         f"got n_runs = {net.n_runs}")
     _check_params("net.params", net.params, net.n_runs)
-    if not isinstance(z, dict) or set(z) != set(NAMES) or any(np.shape(z[k]) != net.params[k].shape for k in NAMES):
+    if (not isinstance(z, dict) or set(z) != set(NAMES)
+            or any(np.shape(z[k]) != net.params[k].shape for k in NAMES)):
         raise ValueError(f"z must be a dict of traces shaped like net.params (keys {NAMES})")
     for k in NAMES:
         if not isinstance(z[k], np.ndarray) or z[k].dtype != np.float64:
@@ -150,7 +152,8 @@ def episode_numpy(net: SoftmaxNetwork, z: dict, batch: URISBatch, uniforms, *, a
     back-propagation (5.4)-(5.6), the vehicle's step, then the trace (5.2) and the weight step
     (5.7) of OLPOMDP — all ``R`` runs at once.  At ``alpha = 0`` the weights stay as they are.
     """
-    net, z, batch, uniforms, alpha, beta, offset = check_episode_args(net, z, batch, uniforms, alpha, beta, offset)
+    net, z, batch, uniforms, alpha, beta, offset = check_episode_args(net, z, batch, uniforms, alpha, beta,
+                                                                      offset)
     obs = batch.observation()                                               # step 1
     total = np.zeros(batch.num_envs)                                        # step 1: G <- 0
     for t in range(EPISODE_STEPS):                                          # step 2
@@ -202,7 +205,8 @@ def initial_network(n_runs: int, rng, *, init_scale: float = 0.1) -> SoftmaxNetw
     n_runs = check_int("n_runs", n_runs)
     init_scale = check_real("init_scale", init_scale, low=0.0)
     if not isinstance(rng, (int, np.integer, np.random.SeedSequence)) or isinstance(rng, bool):
-        raise TypeError(f"rng must be an int or a SeedSequence (a reproducible seed); got {type(rng).__name__}")
+        raise TypeError(f"rng must be an int or a SeedSequence (a reproducible seed); "
+                        f"got {type(rng).__name__}")
     return _initial(n_runs, init_scale, spawn_seeds(rng, 3)[0])
 
 
@@ -278,7 +282,8 @@ def bin_returns(returns, size: int = BIN) -> np.ndarray:
     size = check_int("size", size)
     returns = np.asarray(returns)
     if returns.ndim != 2 or not np.issubdtype(returns.dtype, np.integer):
-        raise ValueError(f"returns must be an integer array of shape (R, E); got {returns.dtype} {returns.shape}")
+        raise ValueError(f"returns must be an integer array of shape (R, E); "
+                         f"got {returns.dtype} {returns.shape}")
     if returns.shape[1] < size:
         raise ValueError(f"returns must have at least size = {size} episodes; got {returns.shape[1]}")
     n_bins = returns.shape[1] // size
@@ -307,7 +312,8 @@ def _grid_seeds(rng, alphas, betas) -> list:
     return spawn_seeds(rng, len(alphas) * len(betas))
 
 
-def setting_seed(seed: int, alpha: float, beta: float, *, alphas=ALPHAS, betas=BETAS) -> np.random.SeedSequence:
+def setting_seed(seed: int, alpha: float, beta: float, *, alphas=ALPHAS, betas=BETAS
+                 ) -> np.random.SeedSequence:
     """The seed sequence :func:`grid` ``(..., alphas, betas, rng=seed)`` gives the setting ``(alpha, beta)``.
 
     >>> s = setting_seed(0, 1e-4, 0.999)

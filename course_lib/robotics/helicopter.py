@@ -77,7 +77,7 @@ class HoverModel:
         return check_array(name, x, (None, self.state_dim))
 
     def controls(self, theta, x) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The saturated commands ``(u_pitch, u_roll, u_col)``, each (N,), of ``theta`` (8,) at states ``x`` (N, 8)."""
+        """The saturated commands ``(u_pitch, u_roll, u_col)``, each (N,), of ``theta`` (8,) at ``x`` (N, 8)."""
         return self._controls(self._theta(theta), self._states("x", x))
 
     def _controls(self, w, x):
@@ -92,7 +92,8 @@ class HoverModel:
         each (N,), unit gust noise (N, 3) -> next states (N, 8)."""
         x = self._states("x", x)
         if not isinstance(u, (tuple, list)) or len(u) != 3:
-            raise ValueError(f"u must be a tuple (u_pitch, u_roll, u_col) of arrays of shape ({len(x)},); got {u!r}")
+            raise ValueError(f"u must be a tuple (u_pitch, u_roll, u_col) of arrays of shape ({len(x)},); "
+                             f"got {u!r}")
         u = tuple(check_array(f"u[{k}]", c, (len(x),)) for k, c in enumerate(u))
         return self._step(x, u, check_array("noise", noise, (len(x), self.noise_dim)))
 

@@ -84,7 +84,8 @@ def finite_difference_pg(objective, theta0, *, n_iters: int, epsilon=0.1, n_poli
     eta = check_real("eta", eta, low=0.0, low_open=True)
     eps = check_array("epsilon", epsilon)
     if eps.shape not in ((), theta0.shape) or not (eps > 0).all():
-        raise ValueError(f"epsilon must be a positive number or {theta0.shape} positive numbers; got {epsilon!r}")
+        raise ValueError(f"epsilon must be a positive number or {theta0.shape} positive numbers; "
+                         f"got {epsilon!r}")
     g = as_generator(rng)
     theta = np.repeat(theta0[None], n_runs, axis=0)
     R, P = theta.shape

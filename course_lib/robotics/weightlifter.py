@@ -110,7 +110,8 @@ class Weightlifter:
     def _params(self, params):
         p = np.atleast_2d(check_array("params", params))
         if p.ndim != 2 or p.shape[1] != self.n_params:
-            raise ValueError(f"params must have {self.n_params} entries per row; got shape {np.shape(params)}")
+            raise ValueError(f"params must have {self.n_params} entries per row; "
+                             f"got shape {np.shape(params)}")
         return p
 
     def simulate(self, params) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
