@@ -131,9 +131,10 @@ def check_array(name: str, x, shape=None, *, finite: bool = True, allow_complex:
         arr = np.asarray(x)
     except Exception as err:   # ragged nested lists
         raise ArgumentTypeError(f"{name} must be a real array; got {_show(x)} ({err})") from None
-    if np.iscomplexobj(arr) and allow_complex:
+    kind = arr.dtype.kind           # 'f' float, 'i'/'u' integer, 'c' complex, 'b' bool, ... (cheap: hot paths)
+    if kind == "c" and allow_complex:
         arr = arr.astype(complex)
-    elif arr.dtype == bool or not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
+    elif kind not in "fiu":
         raise ArgumentTypeError(f"{name} must be a real array; got {_show(arr)}")
     else:
         arr = arr.astype(float)
@@ -142,7 +143,7 @@ def check_array(name: str, x, shape=None, *, finite: bool = True, allow_complex:
         if arr.ndim != len(shape) or any(e is not None and e != g for e, g in zip(shape, arr.shape)):
             want = "(" + ", ".join("any" if e is None else str(e) for e in shape) + ("," if len(shape) == 1 else "") + ")"
             raise ValueError(f"{name} must have shape {want}; got shape {arr.shape}")
-    if finite and not np.isfinite(arr).all():
+    if finite and not np.isfinite(arr.sum()) and not np.isfinite(arr).all():   # sum first: one pass, no temporary
         raise ValueError(f"{name} must be finite; got {int((~np.isfinite(arr)).sum())} NaN/inf entries")
     return arr
 
