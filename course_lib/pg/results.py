@@ -71,12 +71,13 @@ class Recorder:
 
     def check(self, t: int, theta) -> None:
         """Raise ``FloatingPointError`` if ``theta`` (R, K, A) is NaN/inf or beyond 1e12 in magnitude at step ``t``."""
+        t = check_int("t", t, low=0)
         check_finite_state(theta, step=t, learner=self.learner, cause=self.cause)
 
     def record(self, t: int, theta) -> None:
         """Check ``theta`` (R, K, A) at step ``t`` (:meth:`check`); at a checkpoint, store its exact :math:`\\eta`."""
         self.check(t, theta)
-        if t in self._due:
+        if int(t) in self._due:
             self._eta.append(eval_eta(self.mdp, self.policy, theta))
 
     def result(self, theta, **extra) -> LearningResult:
