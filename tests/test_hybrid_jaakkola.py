@@ -113,3 +113,11 @@ def test_observation_map_tolerance_and_estimate_are_validated():
         jk.jaakkola(MDP, ALIASED.obs_of, pi, epsilon=0.1, n_iters=1, estimate=lambda p: np.zeros(3))
     with pytest.raises(TypeError, match="v must be a real array"):
         jk.project_simplex("0.5")
+
+
+def test_a_scalar_observation_map_and_an_overflowing_step_are_refused():
+    pi = np.full((3, 2), 0.5)
+    with pytest.raises(ValueError, match="obs_of must have shape"):
+        jk.observation_q(MDP, 2, pi)
+    with pytest.raises(ValueError, match="epsilon must keep the step"):
+        jk.jaakkola(MDP, ALIASED.obs_of, pi, epsilon=1e308, n_iters=3)

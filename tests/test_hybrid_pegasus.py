@@ -102,3 +102,8 @@ def test_model_arguments_are_validated():
         pg.pegasus_search(cart, 3, 4, [1.0, 0.5], bounds=[(0, 1), (2, 1)])
     with pytest.raises(ValueError, match="n must"):
         pg.fresh_value(cart, np.ones(2), 1, 4)                               # a standard error needs n >= 2
+
+
+def test_search_start_must_match_the_models_parameters():
+    with pytest.raises(ValueError, match="x0 must have shape"):
+        pg.pegasus_search(pg.NoisyCart(), 3, 4, [1.0])

@@ -104,7 +104,8 @@ def kimura_actor_critic(mdp, policy, *, alpha_p: float, alpha_v: float, gamma: f
                          f"got shape {V0.shape}")
     if np.abs(V0).max() > DIVERGENCE_LIMIT:
         raise ValueError(f"V0 must have entries of magnitude <= {DIVERGENCE_LIMIT:g}; got {np.abs(V0).max():g}")
-    rec = Recorder(mdp, policy, n_steps, n_evals, "Kimura's actor-critic")
+    rec = Recorder(mdp, policy, n_steps, n_evals, "Kimura's actor-critic",
+                   cause="reduce the actor's step size alpha_p")
     g = as_generator(rng)
     sim = mdp.simulator(n_runs, mu0, rng=g)
     s, _ = sim.reset()
@@ -172,7 +173,8 @@ def konda_actor_critic(mdp, policy, *, critic_rate: float, actor_rate: float, n_
     recurrent_state = check_int("recurrent_state", recurrent_state, low=0, high=mdp.n_states - 1)
     mu0 = _check_mu0(mdp, mu0)
     theta = policy.batch_theta(theta0, n_runs)
-    rec = Recorder(mdp, policy, n_steps, n_evals, "Konda's actor-critic")
+    rec = Recorder(mdp, policy, n_steps, n_evals, "Konda's actor-critic",
+                   cause="reduce the actor's step size actor_rate")
     g = as_generator(rng)
     sim = mdp.simulator(n_runs, mu0, rng=g)
     s, _ = sim.reset()

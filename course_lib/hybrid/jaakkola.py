@@ -60,6 +60,9 @@ def _check_problem(mdp, obs_of, pi, name="pi"):
     """
     if not isinstance(mdp, FiniteMDP):
         raise ArgumentTypeError(f"mdp must be a FiniteMDP; got {type(mdp).__name__}")
+    if np.ndim(obs_of) != 1:
+        raise ValueError(f"obs_of must have shape ({mdp.n_states},), one observation per state; got shape "
+                         f"{np.shape(obs_of)}")
     obs_of = check_index("obs_of", obs_of, mdp.n_states, shape=(mdp.n_states,))
     n_obs = int(obs_of.max()) + 1
     pi = check_array(name, pi)
@@ -187,10 +190,18 @@ def jaakkola(mdp: FiniteMDP, obs_of, pi0, *, epsilon: float, n_iters: int, tol: 
         if room.max() <= tol:
             break
         # step 2.4
-        pi = project_simplex(pi + epsilon * adv)                               # (3.17), then projection
+        pi = _projected_step(pi, epsilon, adv)                                 # (3.17), then projection
         policies.append(pi.copy())
         etas.append(observation_q(mdp, obs_of, pi)[2])
     return policies, np.array(etas)                                        # step 3
+
+
+def _projected_step(pi, epsilon, adv):
+    """``project_simplex(pi + epsilon * adv)``, refusing a step so large that it overflows."""
+    p = project_simplex(pi + epsilon * adv) if np.isfinite(pi + epsilon * adv).all() else None
+    if p is None or not np.isfinite(p).all():
+        raise ValueError(f"epsilon must keep the step (3.17) finite; got {epsilon!r} (try a smaller epsilon)")
+    return p
 
 
 def _estimated(estimate, pi):
@@ -251,6 +262,6 @@ def jaakkola_online(mdp: FiniteMDP, obs_of, pi0, *, epsilon: float, horizon: int
             Q[runs, m0, a0] += q_rate * (G - Q[runs, m0, a0])
             q = Q[runs, m0]                                                 # (R, A)
             adv = q - (pi[runs, m0] * q).sum(1, keepdims=True)
-            pi[runs, m0] = project_simplex(pi[runs, m0] + epsilon * adv)   # (3.17), then projection
+            pi[runs, m0] = _projected_step(pi[runs, m0], epsilon, adv)      # (3.17), then projection
     etas.append([observation_q(mdp, obs_of, p)[2] for p in pi])
     return steps, np.array(etas).T, pi

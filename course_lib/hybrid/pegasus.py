@@ -143,7 +143,7 @@ def pegasus_search(model, n: int, horizon: int, x0, *, bounds=None, gamma: float
     early returns wherever it stopped).  The returned ``value`` is optimistic: judge
     ``theta`` on fresh scenarios with :func:`fresh_value`.
     """
-    x0 = check_array("x0", x0, shape=(None,))
+    x0 = check_array("x0", x0, shape=(getattr(model, "n_weights", None),))
     gamma = _check_gamma(gamma)
     if bounds is not None:
         bounds = _check_bounds(bounds, len(x0))
