@@ -53,19 +53,23 @@ def test_bad_inputs():
 
 def test_konda_follows_3_31_to_3_36_literally():
     # two steps by hand on the same random numbers: features at theta_k, TD error and actor with w_k
-    from course_lib.pg._common import Simulator
+    from course_lib.rng import as_generator
     theta0 = np.random.default_rng(4).normal(size=FULL.shape)
     cr, ar, lam, C = 0.3, 0.2, 0.5, 0.05                                      # small C: Gamma(w) < 1 is used
     res = ac.konda_actor_critic(MDP, FULL, critic_rate=cr, actor_rate=ar, lam=lam, C=C, n_steps=3, n_runs=2,
                                 theta0=theta0, rng=9, n_evals=2)
-    sim = Simulator(MDP, FULL, 2, 9, None)
-    theta = np.repeat(theta0[None], 2, 0)
+    g = as_generator(9)
+    sim = MDP.simulator(2, None, rng=g)
+    s, _ = sim.reset()
+    theta = FULL.batch_theta(theta0, 2)
     w, eta, M = np.zeros((2, 8)), np.zeros(2), 8
-    x, u = sim.act(theta)
+    x = FULL.obs_of[s]
+    u = FULL.sample(theta, x, g)
     Z = FULL.grad_log_prob(theta, x, u).reshape(2, M)
     for _ in range(3):
-        c = sim.step(u)
-        x1, u1 = sim.act(theta)
+        s, c, *_ = sim.step(u)
+        x1 = FULL.obs_of[s]
+        u1 = FULL.sample(theta, x1, g)
         phi = FULL.grad_log_prob(theta, x, u).reshape(2, M)
         phi1 = FULL.grad_log_prob(theta, x1, u1).reshape(2, M)
         d = c - eta + np.einsum("ri,ri->r", w, phi1) - np.einsum("ri,ri->r", w, phi)          # (3.33)
@@ -92,16 +96,18 @@ def test_kimura_expected_step_is_the_beta_gradient_for_any_critic():
 
 
 def test_kimura_expected_step_matches_a_long_simulation():
-    from course_lib.pg._common import fixed_policy_simulator
+    from course_lib.pg.simulation import fixed_policy_simulator
     rng = np.random.default_rng(3)
     theta, V, gamma, beta = rng.normal(size=ALIASED.shape) * 0.5, rng.normal(size=ALIASED.n_obs), 0.8, 0.6
     sim, th = fixed_policy_simulator(MDP, ALIASED, theta, 64, 7, "stationary")
     D, acc, n = np.zeros_like(th), np.zeros_like(th), 0
+    s = sim.s
     for t in range(6000):
-        obs, a = sim.act(th)
+        obs = ALIASED.obs_of[s]
+        a = ALIASED.sample(th, obs, sim.rng)
         D = ALIASED.grad_log_prob(th, obs, a) + beta * D                          # (3.27)-(3.28)
-        r = sim.step(a)
-        td = r + gamma * V[ALIASED.obs_of[sim.s]] - V[obs]                       # (3.26)
+        s, r, *_ = sim.step(a)
+        td = r + gamma * V[ALIASED.obs_of[s]] - V[obs]                           # (3.26)
         if t >= 100:
             acc, n = acc + td[:, None, None] * D, n + 1
     est = acc / n
