@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import check_int, check_real
+from ._checks import check_array, check_int, check_real
 
 __all__ = ["Z95", "mean_se", "ci95", "within_se", "z_score"]
 
@@ -39,9 +39,11 @@ def mean_se(x, axis: int = 0):
     >>> float(m), round(float(se), 12)
     (2.5, 0.645497224368)
     """
-    x = np.asarray(x, dtype=float)
-    axis = check_int("axis", axis, low=-x.ndim, high=x.ndim - 1) if x.ndim else 0
-    n = x.shape[axis] if x.ndim else 0
+    x = check_array("x", x)
+    if x.ndim == 0:
+        raise ValueError("x must have a run axis (at least 2 runs); got a scalar")
+    axis = check_int("axis", axis, low=-x.ndim, high=x.ndim - 1)
+    n = x.shape[axis]
     if n < 2:
         raise ValueError(f"x must have at least 2 runs along axis {axis} for a standard error; got {n}")
     return x.mean(axis=axis), x.std(axis=axis, ddof=1) / np.sqrt(n)
@@ -53,19 +55,33 @@ def ci95(x, axis: int = 0):
     return m, m - Z95 * se, m + Z95 * se
 
 
+def _broadcast(estimate, target, se, *, se_positive: bool):
+    """The three arguments as finite float arrays that broadcast together (``se >= 0`` or ``> 0``)."""
+    estimate, target, se = check_array("estimate", estimate), check_array("target", target), check_array("se", se)
+    if (se <= 0).any() if se_positive else (se < 0).any():
+        raise ValueError(f"se must be {'> 0' if se_positive else '>= 0'}; got min(se) = {se.min()!r}")
+    try:
+        np.broadcast_shapes(estimate.shape, target.shape, se.shape)
+    except ValueError:
+        raise ValueError(f"estimate, target and se must broadcast together; got shapes {estimate.shape}, "
+                         f"{target.shape}, {se.shape}") from None
+    return estimate, target, se
+
+
 def z_score(estimate, target, se):
-    """:math:`(\\hat x - x^\\star)/\\mathrm{SE}`, elementwise."""
-    return (np.asarray(estimate, dtype=float) - np.asarray(target, dtype=float)) / np.asarray(se, dtype=float)
+    """:math:`(\\hat x - x^\\star)/\\mathrm{SE}`, elementwise; the arguments broadcast, ``se > 0``."""
+    estimate, target, se = _broadcast(estimate, target, se, se_positive=True)
+    return (estimate - target) / se
 
 
 def within_se(estimate, target, se, *, z: float = 4.0) -> bool:
     """``True`` when every ``|estimate - target| <= z * se`` (a two-sided z-test at level ``z``).
 
+    The three arguments are finite reals or arrays that broadcast together; ``se >= 0``.
+
     >>> within_se(1.03, 1.0, 0.01), within_se(1.05, 1.0, 0.01)
     (True, False)
     """
     z = check_real("z", z, low=0, low_open=True)
-    se = np.asarray(se, dtype=float)
-    if (se < 0).any() or not np.isfinite(se).all():
-        raise ValueError(f"se must be finite and non-negative; got {se}")
-    return bool(np.all(np.abs(np.asarray(estimate, dtype=float) - np.asarray(target, dtype=float)) <= z * se))
+    estimate, target, se = _broadcast(estimate, target, se, se_positive=False)
+    return bool(np.all(np.abs(estimate - target) <= z * se))

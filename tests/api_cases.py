@@ -762,15 +762,23 @@ c("rng.spawn", lambda: dict(rng=0, n=2))
 c("rng.spawn_seeds", lambda: dict(rng=0, n=2))
 c("sampling.softmax", lambda: dict(z=np.array([[0.0, 1.0], [2.0, -1.0]])), free=("z",))
 c("sampling.log_softmax", lambda: dict(z=np.array([[0.0, 1.0], [2.0, -1.0]])), free=("z",))
+# a one-column cdf is a valid (one-category) cdf: cdf's shape is free, u's must match its rows
 c("sampling.inverse_cdf", lambda: dict(cdf=np.array([[0.2, 1.0], [0.5, 1.0]]), u=np.array([0.1, 0.9])),
-  nonneg=("cdf",), ranges={"u": (0, 1, False, True)})
+  nonneg=("cdf",), free=("cdf",), ranges={"u": (0, 1, False, True)})
 c("sampling.categorical_from_uniforms", lambda: dict(probs=np.array([[0.2, 0.8], [0.5, 0.5]]),
                                                      u=np.array([0.1, 0.9])), dist=("probs",))
+# axis follows NumPy: -x.ndim .. x.ndim - 1 (x is 2-D here)
 c("stats.mean_se", lambda: dict(x=np.array([[1.0, 2.0], [2.0, 4.0], [3.0, 3.0]]), axis=0), free=("x",),
-  low={"axis": 0})
-c("stats.ci95", lambda: dict(x=np.array([[1.0, 2.0], [2.0, 4.0], [3.0, 3.0]]), axis=0), free=("x",), low={"axis": 0})
-c("stats.within_se", lambda: dict(estimate=1.0, target=1.1, se=0.1, z=4.0), ranges={"se": (0, None, False, False)})
-c("stats.z_score", lambda: dict(estimate=1.0, target=1.1, se=0.1), ranges={"se": (0, None, True, False)})
+  low={"axis": -2}, high={"axis": 1})
+c("stats.ci95", lambda: dict(x=np.array([[1.0, 2.0], [2.0, 4.0], [3.0, 3.0]]), axis=0), free=("x",),
+  low={"axis": -2}, high={"axis": 1})
+# estimate, target and se broadcast together (documented): arrays of any shape are valid
+c("stats.within_se", lambda: dict(estimate=np.array([1.0, 1.2]), target=np.array([1.1, 1.1]),
+                                  se=np.array([0.1, 0.1]), z=4.0),
+  free=("estimate", "target", "se"), nonneg=("se",))
+c("stats.z_score", lambda: dict(estimate=np.array([1.0, 1.2]), target=np.array([1.1, 1.1]),
+                                se=np.array([0.1, 0.1])),
+  free=("estimate", "target", "se"), nonneg=("se",))
 
 # --- course_lib.robotics -----------------------------------------------------------------------
 

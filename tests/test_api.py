@@ -242,7 +242,7 @@ def bad_values(name, value, case: Case):
     if kind == "count":
         low = case.low.get(name, 1)
         out = [Bad("2.5", 2.5), Bad("'3'", "3"), Bad("True", True), Bad(f"{low - 1}", low - 1)]
-        if low - 1 != -1:
+        if -1 < low - 1:        # -1 is bad only below the lowest valid count (an axis may go negative)
             out.append(Bad("-1", -1))
         if name in case.high:
             out.append(Bad(f"{case.high[name] + 1}", case.high[name] + 1))
@@ -438,7 +438,10 @@ def judge(status, payload, name, bad: Bad, valid_sig, runtime_ok=False):
         e = payload
         msg = str(e)
         kind = type(e).__name__
-        if isinstance(e, (ValueError, TypeError)) or (runtime_ok and isinstance(e, RuntimeError)):
+        # A learner stopped by its divergence check (FloatingPointError) is the documented answer to a step
+        # size, baseline or reward scale so large that the iterates blow up -- provided it names the argument.
+        diverged = isinstance(e, FloatingPointError) and "diverged" in msg
+        if isinstance(e, (ValueError, TypeError)) or diverged or (runtime_ok and isinstance(e, RuntimeError)):
             if names(msg, name):
                 return "ok", ""
             if isinstance(e, (IndexError, KeyError)) or any(p in msg for p in INTERNAL_PATTERNS):

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._checks import check_bool, check_int
+
 __all__ = ["NOT_RESET", "ENDED", "check_step", "check_continuous_action"]
 
 #: Raised when ``step`` is called before the first ``reset``.
@@ -17,15 +19,16 @@ ENDED = "the episode has ended (terminated or truncated); call reset() before st
 
 
 def check_step(started: bool, ended: bool) -> None:
-    """Raise ``RuntimeError`` if the episode has not started or has ended."""
-    if not started:
+    """Raise ``RuntimeError`` if the episode has not started or has ended (both flags are ``bool``)."""
+    if not check_bool("started", started):
         raise RuntimeError(NOT_RESET)
-    if ended:
+    if check_bool("ended", ended):
         raise RuntimeError(ENDED)
 
 
 def check_continuous_action(action, dim: int = 2) -> np.ndarray:
     """The action as a finite float array of shape ``(dim,)``, or a ValueError naming it."""
+    dim = check_int("dim", dim)
     try:
         u = np.asarray(action, dtype=np.float64)
     except (TypeError, ValueError):

@@ -31,6 +31,8 @@ class Record:
 
 def has_record(name: str, folder=None) -> bool:
     """Whether ``results/<name>.json`` and ``.npz`` both exist."""
+    if not isinstance(name, str) or not name:
+        raise TypeError(f"name must be a figure name such as 'fig6_8'; got {name!r}")
     folder = RESULTS if folder is None else Path(folder)
     return (folder / f"{name}.json").is_file() and (folder / f"{name}.npz").is_file()
 
