@@ -48,43 +48,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._checks import check_int, check_real
+from ._checks import check_array, check_distribution, check_int, check_real
 from .rng import as_generator
-from .sampling import categorical_from_uniforms, inverse_cdf
+from .sampling import categorical_from_uniforms
 
 __all__ = ["FiniteMDP", "MDPSolution"]
-
-_ATOL = 1e-8
-
-
-def _as_float_array(x, name: str) -> np.ndarray:
-    try:
-        arr = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be an array of numbers; got {type(x).__name__}") from exc
-    if np.isnan(arr).any():
-        idx = tuple(int(i) for i in np.argwhere(np.isnan(arr))[0])
-        raise ValueError(f"{name} contains NaN (first at index {idx})")
-    if np.isinf(arr).any():
-        idx = tuple(int(i) for i in np.argwhere(np.isinf(arr))[0])
-        raise ValueError(f"{name} contains an infinite value (first at index {idx})")
-    return arr
-
-
-def _check_distribution_rows(arr: np.ndarray, name: str, what: str) -> None:
-    """Raise if ``arr`` (..., n) has a negative entry or a last-axis sum != 1."""
-    if (arr < 0).any():
-        idx = tuple(int(i) for i in np.argwhere(arr < 0)[0])
-        raise ValueError(f"{name} must be non-negative; {name}[{', '.join(map(str, idx))}] = {arr[idx]:.6g}")
-    sums = arr.sum(axis=-1)
-    bad = np.abs(sums - 1.0) > _ATOL
-    if bad.any():
-        idx = tuple(int(i) for i in np.argwhere(bad)[0])
-        raise ValueError(
-            f"{name}[{', '.join(map(str, idx))}] must sum to 1 ({what}); "
-            f"{name}[{', '.join(map(str, idx))}] sums to {sums[idx]:.6g}"
-        )
-
 
 @dataclass(frozen=True)
 class MDPSolution:
@@ -151,16 +119,17 @@ class FiniteMDP:
     """
 
     def __init__(self, P, R, gamma, *, state_names=None, action_names=None):
-        P = _as_float_array(P, "P")
+        P = check_array("P", P)
         if P.ndim != 3 or P.shape[0] != P.shape[2] or P.shape[0] == 0 or P.shape[1] == 0:
             raise ValueError(f"P must have shape (S, A, S) with S, A >= 1; got shape {P.shape}")
         S, A, _ = P.shape
-        _check_distribution_rows(P, "P", "a distribution over next states")
-        R = _as_float_array(R, "R")
+        check_distribution("P", P)
+        R = check_array("R", R)
         if R.shape == (S, A, S):
             R = np.einsum("ijk,ijk->ij", P, R)
         elif R.shape != (S, A):
-            raise ValueError(f"R must have shape (S, A) = {(S, A)} or (S, A, S) = {(S, A, S)}; got {R.shape}")
+            raise ValueError(f"R must have shape (S, A) = {(S, A)} or (S, A, S) = {(S, A, S)}; "
+                             f"got shape {R.shape}")
         gamma = check_real("gamma", gamma, low=0, high=1, high_open=True)
         self.P = P
         self.P.setflags(write=False)
@@ -179,25 +148,29 @@ class FiniteMDP:
         return f"FiniteMDP(S={self.n_states}, A={self.n_actions}, gamma={self.gamma})"
 
     # ------------------------------------------------------------------ checks
-    def check_policy(self, pi) -> np.ndarray:
-        """Validate a stochastic policy and return it as a float array of shape (S, A)."""
-        pi = _as_float_array(pi, "pi")
+    def check_policy(self, pi, name: str = "pi") -> np.ndarray:
+        """Validate a stochastic policy (rows sum to 1) and return it as a float array of shape (S, A).
+
+        ``name`` is the argument's name in error messages.
+        """
+        pi = check_array(name, pi)
         if pi.shape != (self.n_states, self.n_actions):
-            raise ValueError(f"pi must have shape (S, A) = {(self.n_states, self.n_actions)}; got {pi.shape}")
-        _check_distribution_rows(pi, "pi", "a distribution over actions")
-        return pi
+            raise ValueError(f"{name} must have shape (S, A) = {(self.n_states, self.n_actions)}; "
+                             f"got shape {pi.shape}")
+        return check_distribution(name, pi)
 
     def _check_v(self, v, name: str = "v") -> np.ndarray:
-        v = _as_float_array(v, name)
+        v = check_array(name, v)
         if v.shape != (self.n_states,):
-            raise ValueError(f"{name} must have shape (S,) = ({self.n_states},); got {v.shape}")
+            raise ValueError(f"{name} must have shape (S,) = ({self.n_states},); got shape {v.shape}")
         return v
 
     def check_distribution(self, mu, name: str = "mu0") -> np.ndarray:
-        """Validate a distribution over states (non-negative, sums to 1) and return it as a float array (S,)."""
-        mu = self._check_v(mu, name)
-        _check_distribution_rows(mu[None, :], name, "a distribution over states")
-        return mu
+        """Validate a distribution over states (non-negative, sums to 1) and return it as a float array (S,).
+
+        ``name`` is the argument's name in error messages.
+        """
+        return check_distribution(name, self._check_v(mu, name))
 
     # --------------------------------------------------------- policy-induced
     def transition_matrix(self, pi) -> np.ndarray:
@@ -244,9 +217,9 @@ class FiniteMDP:
 
     def bellman_optimality_q(self, q) -> np.ndarray:
         """Eq. (2.12): :math:`(Tq)(s,a) = r(s,a) + \\gamma \\sum_{s'} P^a_{ss'} \\max_{a'} q(s',a')`, shape (S, A)."""
-        q = _as_float_array(q, "q")
+        q = check_array("q", q)
         if q.shape != (self.n_states, self.n_actions):
-            raise ValueError(f"q must have shape (S, A) = {(self.n_states, self.n_actions)}; got {q.shape}")
+            raise ValueError(f"q must have shape (S, A) = {(self.n_states, self.n_actions)}; got shape {q.shape}")
         return self.q_from_v(q.max(axis=1))
 
     def greedy_policy(self, q, *, tol: float = 1e-12) -> np.ndarray:
@@ -256,9 +229,9 @@ class FiniteMDP:
         so the result is reproducible.
         """
         tol = check_real("tol", tol, low=0)
-        q = _as_float_array(q, "q")
+        q = check_array("q", q)
         if q.shape != (self.n_states, self.n_actions):
-            raise ValueError(f"q must have shape (S, A) = {(self.n_states, self.n_actions)}; got {q.shape}")
+            raise ValueError(f"q must have shape (S, A) = {(self.n_states, self.n_actions)}; got shape {q.shape}")
         best = np.argmax(q >= q.max(axis=1, keepdims=True) - tol, axis=1)
         return np.eye(self.n_actions)[best]
 
@@ -307,7 +280,7 @@ class FiniteMDP:
             Initial policy; uniform by default.
         """
         max_iter = check_int("max_iter", max_iter)
-        pi = np.full((self.n_states, self.n_actions), 1.0 / self.n_actions) if pi0 is None else self.check_policy(pi0)
+        pi = np.full((self.n_states, self.n_actions), 1.0 / self.n_actions) if pi0 is None else self.check_policy(pi0, "pi0")
         history = []
         current = None
         for k in range(1, max_iter + 1):
@@ -483,5 +456,3 @@ class FiniteMDP:
             states[:, t + 1], rewards[:, t], *_ = sim.step(actions[:, t])
         return states, actions, rewards
 
-
-_inverse_cdf = inverse_cdf   # old private name, still imported by course_lib.hybrid; to be removed

@@ -13,10 +13,12 @@ import numbers
 
 import numpy as np
 
+from ._checks import check_int
+
 __all__ = ["as_generator", "spawn", "spawn_seeds"]
 
 
-def as_generator(rng=None) -> np.random.Generator:
+def as_generator(rng=None, *, name: str = "rng") -> np.random.Generator:
     """Normalise ``rng`` to a :class:`numpy.random.Generator`.
 
     Parameters
@@ -25,6 +27,8 @@ def as_generator(rng=None) -> np.random.Generator:
         ``None`` draws fresh entropy; an ``int`` (>= 0) or a ``SeedSequence`` seeds a
         new PCG64 generator; a ``Generator`` is returned unchanged (not copied), so
         the caller's stream advances.
+    name : str
+        The argument's name in error messages (``"seed"`` for an environment's ``reset``).
 
     Returns
     -------
@@ -43,10 +47,11 @@ def as_generator(rng=None) -> np.random.Generator:
         return rng
     if isinstance(rng, numbers.Integral) and not isinstance(rng, bool):
         if rng < 0:
-            raise ValueError(f"rng seed must be a non-negative integer, got {rng}")
+            label = "rng seed" if name == "rng" else name
+            raise ValueError(f"{label} must be a non-negative integer, got {rng}")
         return np.random.default_rng(int(rng))
     raise TypeError(
-        "rng must be None, a non-negative int, a numpy SeedSequence or a numpy Generator; "
+        f"{name} must be None, a non-negative int, a numpy SeedSequence or a numpy Generator; "
         f"got {type(rng).__name__}"
     )
 
@@ -57,14 +62,13 @@ def spawn_seeds(rng, n: int) -> list[np.random.SeedSequence]:
     ``rng`` may be ``None``, an ``int``, a ``SeedSequence`` or a ``Generator`` (whose
     own seed sequence is spawned from, advancing it).
     """
-    if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
-        raise ValueError(f"n must be a positive integer number of streams, got {n!r}")
+    n = check_int("n", n)
     if isinstance(rng, np.random.Generator):
-        return rng.bit_generator.seed_seq.spawn(int(n))
+        return rng.bit_generator.seed_seq.spawn(n)
     if isinstance(rng, np.random.SeedSequence):
-        return rng.spawn(int(n))
+        return rng.spawn(n)
     as_generator(rng)  # validates the type / sign with the same messages
-    return np.random.SeedSequence(rng).spawn(int(n))
+    return np.random.SeedSequence(rng).spawn(n)
 
 
 def spawn(rng, n: int) -> list[np.random.Generator]:

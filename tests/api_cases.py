@@ -403,12 +403,15 @@ c("pehid.pehid_reach", lambda: dict(env=reach(), n_rounds=1, episodes_per_round=
 
 # --- course_lib.hybrid -------------------------------------------------------------------------
 
+# n_runs = 3: theta0 of shape (2, K, A) (the "extra axis") is then wrong; (R, K, A) with R = n_runs is documented.
+# alpha_v = 0 freezes the critic at V0 (documented, chapter 5); V0 is a number, (n_obs,) or (R, n_obs).
 c("actor_critic.kimura_actor_critic", lambda: dict(mdp=mdp(), policy=pol(), alpha_p=0.1, alpha_v=0.1, gamma=0.9,
-                                                   beta=0.9, n_steps=20, n_runs=2, V0=0.0, theta0=theta(),
-                                                   n_evals=2, rng=0, mu0=mu0()), dist=("mu0",), low={"n_evals": 1})
+                                                   beta=0.9, n_steps=20, n_runs=3, V0=0.0, theta0=theta(),
+                                                   n_evals=2, rng=0, mu0=mu0()), dist=("mu0",), low={"n_evals": 1},
+  ranges={"alpha_v": (0, None, False, False)}, kinds={"V0": "array"})
 c("actor_critic.kimura_equivalent", lambda: dict(alpha_p=0.1, gamma=0.9, b=0.5))
 c("actor_critic.konda_actor_critic", lambda: dict(mdp=mdp(), policy=pol(), critic_rate=0.1, actor_rate=0.01,
-                                                  n_steps=20, lam=None, recurrent_state=0, C=10.0, n_runs=2,
+                                                  n_steps=20, lam=None, recurrent_state=0, C=10.0, n_runs=3,
                                                   theta0=theta(), n_evals=2, rng=0, mu0=mu0()),
   dist=("mu0",), index={"recurrent_state": 3}, ranges={"C": (0, None, True, False)})
 c("actor_critic.kimura_expected_step", lambda: dict(mdp=mdp(), policy=pol(), theta=theta(), V=np.zeros(3), gamma=0.9,
@@ -419,7 +422,8 @@ c("compatible.compatible_features", lambda: dict(policy=pol(), theta=theta()))
 c("compatible.fit_compatible", lambda: dict(mdp=mdp(), policy=pol(), theta=theta(), mu0=mu0()), dist=("mu0",))
 c("compatible.gradient_from_critic", lambda: dict(mdp=mdp(), policy=pol(), theta=theta(), mu0=mu0(),
                                                   f=np.ones((3, 2))), dist=("mu0",))
-c("compatible.fit_critic", lambda: dict(features=np.arange(12.0).reshape(3, 2, 2), q=np.ones((3, 2)),
+# M = 1 feature: the number of features M is free (a shorter last axis is another valid critic)
+c("compatible.fit_critic", lambda: dict(features=np.arange(6.0).reshape(3, 2, 1), q=np.ones((3, 2)),
                                         weights=np.ones((3, 2))), nonneg=("weights",))
 c("compatible.compatible_policy_iteration", lambda: dict(mdp=mdp(), policy=pol(), mu0=mu0(), alpha=0.1, n_iters=2,
                                                          n_episodes=3, horizon=5, theta0=theta(), rng=0),
@@ -441,11 +445,14 @@ c("jaakkola.truncated_observation_q", lambda: dict(mdp=mdp(), obs_of=obs_of(), p
   index={"obs_of": 2}, dist=("pi",))
 c("jaakkola.mc_observation_q", lambda: dict(mdp=mdp(), obs_of=obs_of(), pi=obs_pi(), n_steps=5, horizon=3, n_runs=2,
                                             eta=None, rng=0), index={"obs_of": 2}, dist=("pi",))
+# epsilon is the step size of (3.17), any value > 0 (projected); tol >= 0 sets how many policies come back
+# (a huge tol stops at pi0), so it is skipped here: its refusals are tested in tests/test_hybrid_jaakkola.py
 c("jaakkola.jaakkola", lambda: dict(mdp=mdp(), obs_of=obs_of(), pi0=obs_pi(), epsilon=0.1, n_iters=2, tol=1e-6,
-                                    estimate=None), index={"obs_of": 2}, dist=("pi0",))
+                                    estimate=None), index={"obs_of": 2}, dist=("pi0",),
+  ranges={"epsilon": (0, None, True, False)}, skip=("tol",))
 c("jaakkola.jaakkola_online", lambda: dict(mdp=mdp(), obs_of=obs_of(), pi0=obs_pi(), epsilon=0.1, horizon=3,
                                            q_rate=0.1, n_steps=10, n_runs=2, n_evals=2, rng=0),
-  index={"obs_of": 2}, dist=("pi0",))
+  index={"obs_of": 2}, dist=("pi0",), ranges={"epsilon": (0, None, True, False)})
 
 
 def cart():
@@ -467,7 +474,10 @@ c("pegasus.pegasus_value", lambda: dict(model=cart(), theta=cart_theta(), scenar
   kinds={"scenarios": "object"})
 c("pegasus.pegasus_search", lambda: dict(model=cart(), n=3, horizon=4, x0=cart_theta(), bounds=None, gamma=1.0, rng=0))
 c("pegasus.fresh_value", lambda: dict(model=cart(), theta=cart_theta(), n=3, horizon=4, gamma=1.0, rng=0))
-c("pegasus.NoisyCart", lambda: dict(dt=0.1, sigma=2.0, u_max=5.0), ranges={"u_max": (0, None, True, False)})
+# sigma = 0 is the deterministic cart; u_max = inf is "no clip" (chapter 6 uses it), so u_max is skipped here:
+# its refusals (0, negative, NaN, strings, True) are tested in tests/test_hybrid_pegasus.py
+c("pegasus.NoisyCart", lambda: dict(dt=0.1, sigma=2.0, u_max=5.0), ranges={"sigma": (0, None, False, False)},
+  skip=("u_max",))
 c("pegasus.NoisyCart.sample_starts", lambda: dict(n=3, rng=0), obj=cart)
 c("pegasus.NoisyCart.returns", lambda: dict(theta=cart_theta(), starts=scenarios().starts, noise=scenarios().noise,
                                             gamma=1.0), obj=cart)
@@ -486,16 +496,20 @@ def vaps_terms():
                 b=0.0, discount=np.array([1.0, 0.9]))
 
 
-c("vaps.vaps_grad_terms", vaps_terms, index={"s": 4, "a": 2, "s2": 4}, ranges={"b": (None, None, False, False)},
-  kinds={"terminal": "array"})
+# beta = 1 is REINFORCE with a baseline (documented, Figure 5.2); discount is a number or (R,)
+VAPS_BETA = {"beta": (0, 1, False, False)}
+c("vaps.vaps_grad_terms", vaps_terms, index={"s": 4, "a": 2, "s2": 4},
+  ranges={"b": (None, None, False, False)} | VAPS_BETA, kinds={"terminal": "array"}, free=("discount",),
+  nonneg=("discount",))
 c("vaps.vaps", lambda: dict(mdp=corridor(), mu0=np.array([1.0, 0, 0, 0]), alpha=0.1, beta=0.5, tau=1.0,
-                            baseline=0.0, n_steps=10, horizon=5, n_runs=2, Q0=None, rng=0), dist=("mu0",))
+                            baseline=0.0, n_steps=10, horizon=5, n_runs=2, Q0=None, rng=0), dist=("mu0",),
+  ranges=VAPS_BETA)
 c("vaps.vaps_episode_updates", lambda: dict(mdp=corridor(), mu0=np.array([1.0, 0, 0, 0]), Q=np.zeros((4, 2)),
                                             beta=0.5, tau=1.0, baseline=0.0, horizon=5, n_episodes=3, rng=0),
-  dist=("mu0",))
+  dist=("mu0",), ranges=VAPS_BETA)
 c("vaps.sarsa_bellman_residual", lambda: dict(mdp=corridor(), Q=np.zeros((4, 2)), tau=1.0))
 c("vaps.vaps_objective", lambda: dict(mdp=corridor(), mu0=np.array([1.0, 0, 0, 0]), Q=np.zeros((4, 2)), beta=0.5,
-                                      tau=1.0, baseline=0.0), dist=("mu0",))
+                                      tau=1.0, baseline=0.0), dist=("mu0",), ranges=VAPS_BETA)
 
 # --- course_lib.listings -----------------------------------------------------------------------
 
@@ -519,7 +533,8 @@ c("FiniteMDP.q_from_v", lambda: dict(v=np.zeros(3)), obj=mdp)
 c("FiniteMDP.bellman_optimality", lambda: dict(v=np.zeros(3)), obj=mdp)
 c("FiniteMDP.bellman_optimality_q", lambda: dict(q=np.zeros((3, 2))), obj=mdp)
 c("FiniteMDP.greedy_policy", lambda: dict(q=np.array([[0.0, 1.0], [1.0, 1.0], [2.0, 0.0]]), tol=1e-12), obj=mdp)
-c("FiniteMDP.value_iteration", lambda: dict(tol=1e-8, v0=np.zeros(3), max_iter=1000), obj=mdp)
+# tol=100 stops after one sweep, as an extreme tol (1e300) does: its history has the same length
+c("FiniteMDP.value_iteration", lambda: dict(tol=100.0, v0=np.zeros(3), max_iter=1000), obj=mdp)
 c("FiniteMDP.policy_iteration", lambda: dict(pi0=pi(), max_iter=100), obj=mdp, dist=("pi0",))
 c("FiniteMDP.linear_programming", lambda: dict(), obj=mdp)
 c("FiniteMDP.stationary_distribution", lambda: dict(pi=pi()), obj=mdp, dist=("pi",))
@@ -958,7 +973,7 @@ c("pchid_reach.check_reach_env", lambda: dict(env=reach()))
 c("pchid_reach.check_pairs", lambda: dict(x=xg()[0], g=xg()[1], names=("x", "g"), arena=(True, False), min_pairs=0),
   kinds={"names": "skip", "arena": "skip"}, low={"min_pairs": 0})
 c("pehid.standing_policy", lambda: dict(x=xg()[0], g=xg()[1]))
-c("FiniteMDP.check_distribution", lambda: dict(mu=mu0(), name="mu0"), obj=mdp, dist=("mu",), kinds={"name": "skip"})
+c("FiniteMDP.check_distribution", lambda: dict(mu=mu0(), name="mu"), obj=mdp, dist=("mu",), kinds={"name": "skip"})
 c("nn.MLP.check_inputs", lambda: dict(x=np.array([[0.1, 0.2]]), name="x", width=None), obj=mlp,
   kinds={"name": "skip"})
 c("exact.check_model", lambda: dict(mdp=mdp(), policy=pol()))

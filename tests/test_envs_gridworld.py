@@ -155,3 +155,16 @@ def test_step_after_the_episode_ended_raises_until_reset():
     check_env(GridWorld(TINY), skip_render_check=True)
     with pytest.raises(ValueError, match="goal_reward must be a finite real"):
         GridWorld(TINY, goal_reward=np.nan)
+
+
+def test_bad_arguments_are_named():
+    env = GridWorld()
+    with pytest.raises(ValueError, match="seed must be an integer >= 0"):
+        env.reset(seed=-1)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action must be an integer"):
+        env.step(True)
+    with pytest.raises(ValueError, match="desired_goal must have the shape"):
+        env.compute_reward(np.array([1, 2]), np.array([[1, 2], [1, 2]]))
+    with pytest.raises(TypeError, match="achieved_goal must be integer"):
+        env.compute_reward(np.array(["a", "b"]), np.array([1, 2]))

@@ -161,18 +161,18 @@ GOOD_R = np.zeros((2, 2))
     (GOOD_P[0], GOOD_R, 0.9, ValueError, r"P must have shape \(S, A, S\).*got shape \(2, 2\)"),
     (np.ones((2, 2, 3)) / 3, GOOD_R, 0.9, ValueError, r"P must have shape \(S, A, S\)"),
     (GOOD_P * [1, 1], np.zeros((2, 3)), 0.9, ValueError, r"R must have shape \(S, A\) = \(2, 2\)"),
-    (np.where(GOOD_P == 1, 1.2, -0.2), GOOD_R, 0.9, ValueError, r"P must be non-negative; P\[0, 0, 1\] = -0.2"),
-    (GOOD_P * 0.93, GOOD_R, 0.9, ValueError, r"P\[0, 0\] must sum to 1 .*sums to 0.93"),
+    (np.where(GOOD_P == 1, 1.2, -0.2), GOOD_R, 0.9, ValueError, r"P must have non-negative entries; P\[0, 0, 1\] = -0.2"),
+    (GOOD_P * 0.93, GOOD_R, 0.9, ValueError, r"P must sum to 1 along its last axis; P\[0, 0\] sums to 0.93"),
     (np.array([[[1, 0], [0, 1]], [[0, 1], [0.5, 0.4]]]), GOOD_R, 0.9, ValueError, r"P\[1, 1\] .*sums to 0.9"),
-    (np.where(GOOD_P == 1, np.nan, 0), GOOD_R, 0.9, ValueError, r"P contains NaN \(first at index \(0, 0, 0\)\)"),
-    (GOOD_P, [[0, np.inf], [0, 0]], 0.9, ValueError, r"R contains an infinite value"),
-    (GOOD_P, [[0, np.nan], [0, 0]], 0.9, ValueError, r"R contains NaN"),
+    (np.where(GOOD_P == 1, np.nan, 0), GOOD_R, 0.9, ValueError, r"P must be finite; got 4 NaN/inf entries"),
+    (GOOD_P, [[0, np.inf], [0, 0]], 0.9, ValueError, r"R must be finite; got 1 NaN/inf entries"),
+    (GOOD_P, [[0, np.nan], [0, 0]], 0.9, ValueError, r"R must be finite"),
     (GOOD_P, GOOD_R, 1.0, ValueError, r"gamma must satisfy 0 <= gamma < 1; got 1.0"),
     (GOOD_P, GOOD_R, -0.1, ValueError, r"gamma must satisfy 0 <= gamma < 1; got -0.1"),
     (GOOD_P, GOOD_R, float("nan"), ValueError, r"gamma must be a finite real number; got nan"),
     (GOOD_P, GOOD_R, "0.9", TypeError, r"gamma must be a finite real number"),
     (GOOD_P, GOOD_R, None, TypeError, r"gamma must be a finite real number"),
-    ("abc", GOOD_R, 0.9, TypeError, r"P must be an array of numbers"),
+    ("abc", GOOD_R, 0.9, TypeError, r"P must be a real array"),
     (np.zeros((0, 1, 0)), np.zeros((0, 1)), 0.9, ValueError, r"S, A >= 1"),
 ])
 def test_constructor_validation(P, R, gamma, exc, msg):
@@ -181,10 +181,10 @@ def test_constructor_validation(P, R, gamma, exc, msg):
 
 
 @pytest.mark.parametrize("pi, msg", [
-    ([[0.5, 0.5]], r"pi must have shape \(S, A\) = \(2, 2\); got \(1, 2\)"),
-    ([[0.5, 0.6], [1, 0]], r"pi\[0\] must sum to 1 \(a distribution over actions\); pi\[0\] sums to 1.1"),
-    ([[1.5, -0.5], [1, 0]], r"pi must be non-negative; pi\[0, 1\] = -0.5"),
-    ([[np.nan, 1], [1, 0]], r"pi contains NaN"),
+    ([[0.5, 0.5]], r"pi must have shape \(S, A\) = \(2, 2\); got shape \(1, 2\)"),
+    ([[0.5, 0.6], [1, 0]], r"pi must sum to 1 along its last axis; pi\[0\] sums to 1.1"),
+    ([[1.5, -0.5], [1, 0]], r"pi must have non-negative entries; pi\[0, 1\] = -0.5"),
+    ([[np.nan, 1], [1, 0]], r"pi must be finite"),
 ])
 def test_bad_policy(pi, msg):
     with pytest.raises(ValueError, match=msg):
@@ -193,9 +193,9 @@ def test_bad_policy(pi, msg):
 
 def test_bad_value_and_distribution_inputs():
     mdp = two_state()
-    with pytest.raises(ValueError, match=r"v must have shape \(S,\) = \(2,\); got \(3,\)"):
+    with pytest.raises(ValueError, match=r"v must have shape \(S,\) = \(2,\); got shape \(3,\)"):
         mdp.q_from_v([1, 2, 3])
-    with pytest.raises(ValueError, match=r"mu0\[0\] must sum to 1"):
+    with pytest.raises(ValueError, match=r"mu0 must sum to 1 along its last axis; mu0 sums to 0.6"):
         mdp.discounted_state_distribution(np.full((2, 2), 0.5), [0.3, 0.3])
     with pytest.raises(ValueError, match=r"q must have shape \(S, A\)"):
         mdp.greedy_policy([1.0, 2.0])
@@ -254,3 +254,13 @@ def test_greedy_policy_refuses_a_negative_tolerance():
     """Old: tol=-1 was accepted (no action within -1 of the max: every row picked action 0). Now: ValueError."""
     with pytest.raises(ValueError, match=r"tol must satisfy 0 <= tol; got -1"):
         two_state().greedy_policy(np.eye(2), tol=-1)
+
+
+def test_policy_iteration_and_check_distribution_name_their_argument():
+    mdp = two_state()
+    with pytest.raises(ValueError, match=r"pi0 must have shape \(S, A\)"):
+        mdp.policy_iteration(pi0=[[1.0, 0.0]])
+    with pytest.raises(ValueError, match="pi0 must have non-negative entries"):
+        mdp.policy_iteration(pi0=[[1.5, -0.5], [1, 0]])
+    with pytest.raises(ValueError, match="mu must sum to 1"):
+        mdp.check_distribution([0.5, 0.6], "mu")

@@ -43,5 +43,12 @@ def test_bad_rng(bad, exc, msg):
 
 @pytest.mark.parametrize("n", [0, -1, 2.0, True])
 def test_bad_spawn_count(n):
-    with pytest.raises(ValueError, match="n must be a positive integer"):
+    with pytest.raises(ValueError, match="n must be an integer >= 1"):
         spawn(0, n)
+
+
+def test_as_generator_names_the_argument():
+    with pytest.raises(TypeError, match="seed must be None"):
+        as_generator(1.5, name="seed")
+    with pytest.raises(ValueError, match="seed must be a non-negative"):
+        as_generator(-1, name="seed")

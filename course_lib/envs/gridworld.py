@@ -201,6 +201,8 @@ class GridWorld(gym.Env):
         return self._s
 
     def reset(self, *, seed=None, options=None):
+        if seed is not None:
+            seed = check_int("seed", seed, low=0)   # Gymnasium's own check would name no argument
         super().reset(seed=seed)
         options = options or {}
         self._s = int(self.np_random.choice(self.starts)) if "start" not in options \
@@ -216,7 +218,7 @@ class GridWorld(gym.Env):
 
     def step(self, action):
         check_step(self._s is not None, self._ended)
-        if not self.action_space.contains(action):
+        if isinstance(action, (bool, np.bool_)) or not self.action_space.contains(action):
             raise ValueError(f"action must be an integer in {{0, 1, 2, 3}}; got {action!r}")
         a = int(action)
         if self.slip > 0 and self.np_random.random() < self.slip:
@@ -231,9 +233,25 @@ class GridWorld(gym.Env):
         return self._obs(), reward, terminated, truncated, {}
 
     def compute_reward(self, achieved_goal, desired_goal, info=None):
-        """Goal-env reward, vectorised: ``goal_reward`` where achieved == desired, else ``step_reward``."""
-        hit = np.asarray(achieved_goal) == np.asarray(desired_goal)
-        return np.where(hit, self.goal_reward, self.step_reward)
+        """Goal-env reward, vectorised: ``goal_reward`` where achieved == desired, else ``step_reward``.
+
+        Parameters
+        ----------
+        achieved_goal, desired_goal : int or array_like of int, the same shape
+            Cell indices in ``[0, n_cells)``.
+        info : dict, optional
+            Ignored (Gymnasium-Robotics' signature).
+
+        Returns
+        -------
+        ndarray of float, the shape of ``achieved_goal``
+        """
+        achieved = np.asarray(check_index("achieved_goal", achieved_goal, self.n_cells))
+        desired = np.asarray(check_index("desired_goal", desired_goal, self.n_cells))
+        if desired.shape != achieved.shape:
+            raise ValueError(f"desired_goal must have the shape of achieved_goal {achieved.shape}; "
+                             f"got shape {desired.shape}")
+        return np.where(achieved == desired, self.goal_reward, self.step_reward)
 
     def render(self):
         if self.render_mode != "ansi":

@@ -64,9 +64,6 @@ def check_model(mdp, policy) -> None:
                          f"got a policy for S={policy.obs_of.size}, A={policy.n_actions}")
 
 
-_check = check_model   # old private name, still used by course_lib.hybrid; to be removed
-
-
 def _check_beta(beta):
     return check_real("beta", beta, low=0.0, high=1.0, high_open=True)
 
