@@ -7,3 +7,5 @@
 regenerated) -- chapter 6.  The learners on finite MDPs step
 :meth:`course_lib.mdp.FiniteMDP.simulator`, except where a docstring says why not.
 """
+
+__all__ = ["actor_critic", "compatible", "jaakkola", "pegasus", "table", "vaps"]

@@ -12,3 +12,5 @@ each study's learner rolls out whole batches of fixed scenarios.  Used by chapte
 * :mod:`.quadruped` -- :class:`~.quadruped.GaitSpeed` and Kohl and Stone's finite differences, 4.3;
 * :mod:`.balance` -- :class:`~.balance.Pendulum` and Kimura's traced actor-critic, 4.4-4.5.
 """
+
+__all__ = ["balance", "helicopter", "quadruped", "weightlifter"]
