@@ -61,5 +61,6 @@ def test_layout_lists_every_top_level_module():
     missing = [n for n in names if not re.search(rf"\b{n}(\.py|/)", layout)]
     assert not missing, f"the README layout does not list: {missing}"
     listed = set(re.findall(r"\b(\w+)\.py\b", layout.split("course_lib/", 1)[1].split("tests/", 1)[0]))
-    stale = [n for n in listed if n not in names and not n.startswith("_")]
+    every = {m.name.rsplit(".", 1)[-1] for m in pkgutil.walk_packages(course_lib.__path__, "course_lib.")}
+    stale = [n for n in listed if n not in every]
     assert not stale, f"the README layout lists modules that do not exist: {stale}"
