@@ -11,7 +11,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import ArgumentTypeError, check_array, check_real
+
 __all__ = ["numerical_gradient", "complex_step_gradient"]
+
+
+def _check_args(f, x, h):
+    """``x`` as a finite real float array and ``h`` as a step in ``(0, 1]``; ``f`` must be callable."""
+    if not callable(f):
+        raise ArgumentTypeError(f"f must be a callable; got {type(f).__name__}")
+    return check_array("x", x), check_real("h", h, low=0, high=1, low_open=True)
 
 
 def numerical_gradient(f, x, h: float = 1e-6) -> np.ndarray:
@@ -20,10 +29,22 @@ def numerical_gradient(f, x, h: float = 1e-6) -> np.ndarray:
     The error is :math:`O(h^2)` plus rounding of order :math:`\epsilon_{mach}|f|/h`; ``h = 1e-6``
     balances the two for smooth functions of order 1.
 
+    Parameters
+    ----------
+    f : callable
+        Maps a float array of ``x``'s shape to a real scalar.
+    x : array_like, real and finite, any shape
+    h : float, 0 < h <= 1
+        Step (a difference over a longer step is no derivative).
+
+    Returns
+    -------
+    ndarray of float, the shape of ``x``
+
     >>> float(numerical_gradient(lambda v: (v ** 3).sum(), np.array([2.0]))[0])  # doctest: +ELLIPSIS
     12.000000...
     """
-    x = np.asarray(x, dtype=float)
+    x, h = _check_args(f, x, h)
     g = np.zeros_like(x)
     for i in np.ndindex(x.shape):
         e = np.zeros_like(x)
@@ -43,9 +64,9 @@ def complex_step_gradient(f, x, h: float = 1e-20) -> np.ndarray:
     ----------
     f : callable
         Maps a complex array of ``x``'s shape to a complex scalar or array of shape ``out``.
-    x : array_like, real, any shape
+    x : array_like, real and finite, any shape
     h : float
-        Step, ``0 < h``; the default suits any :math:`f` of moderate size.
+        Step, ``0 < h <= 1``; the default suits any :math:`f` of moderate size.
 
     Returns
     -------
@@ -55,19 +76,18 @@ def complex_step_gradient(f, x, h: float = 1e-20) -> np.ndarray:
     Raises
     ------
     TypeError
-        If ``x`` is complex (the step would mix with its imaginary part).
+        If ``x`` is complex (the step would mix with its imaginary part) or not numeric, or
+        ``f`` is not callable.
     ValueError
-        If ``h`` is not positive.
+        If ``x`` has NaN/inf entries or ``h`` is outside ``(0, 1]``.
 
     >>> g = complex_step_gradient(lambda v: (np.exp(v) * v).sum(), np.array([0.0, 1.0]))
     >>> bool(np.allclose(g, [1.0, 2 * np.e], rtol=0, atol=1e-15))
     True
     """
     if np.iscomplexobj(x):
-        raise TypeError("x must be real: the complex step is taken along the imaginary axis")
-    if not (isinstance(h, (int, float)) and h > 0):
-        raise ValueError(f"h must be a positive number; got {h!r}")
-    x = np.asarray(x, dtype=float)
+        raise ArgumentTypeError("x must be real: the complex step is taken along the imaginary axis")
+    x, h = _check_args(f, x, h)
     out = np.shape(f(x.astype(complex)))
     g = np.zeros(out + x.shape)
     for i in np.ndindex(x.shape):

@@ -12,20 +12,18 @@ pass, and which is the sample version of the Bellman expectation equation.
 """
 from __future__ import annotations
 
-import numbers
-
 import numpy as np
+
+from ._checks import check_array, check_real
 
 __all__ = ["discounted_return", "returns_to_go"]
 
 
 def _check(rewards, gamma):
-    r = np.asarray(rewards, dtype=float)
+    r = check_array("rewards", rewards)
     if r.ndim < 1 or r.shape[-1] == 0:
         raise ValueError(f"rewards must have a time axis of length >= 1 (last axis); got shape {r.shape}")
-    if isinstance(gamma, bool) or not isinstance(gamma, numbers.Real) or not 0.0 <= gamma <= 1.0:
-        raise ValueError(f"gamma must be a number in [0, 1]; got {gamma!r}")
-    return r, float(gamma)
+    return r, check_real("gamma", gamma, low=0, high=1)
 
 
 def discounted_return(rewards, gamma: float = 1.0) -> np.ndarray:
@@ -33,7 +31,7 @@ def discounted_return(rewards, gamma: float = 1.0) -> np.ndarray:
 
     Parameters
     ----------
-    rewards : array_like, shape (..., T)
+    rewards : array_like, shape (..., T), real and finite
         ``rewards[..., k]`` is :math:`r_{k+1}`; leading axes are independent runs.
     gamma : float in [0, 1]
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._checks import check_array, check_int, check_real
 from .mdp import FiniteMDP
 from .policies import SoftmaxPolicy
 
@@ -25,18 +26,21 @@ def chain_mdp(n: int = 4, *, p: float = 0.9, big: float = 2.0, small: float = 0.
 
     Parameters
     ----------
+    n : int, >= 2
+        Number of states.
+    p : float, 0 < p <= 1
+        Probability that *advance* moves on.
+    big, small : float
+        Reward for completing the chain; reward for resting.
+    gamma : float, 0 <= gamma < 1
     rest_reward : array_like, shape (n,), optional
         Reward for resting in each state; default ``small`` everywhere.  Chapter 4's
         aliasing exercise raises it in one state to make resting there optimal.
     """
-    if n < 2:
-        raise ValueError(f"n must be >= 2 states; got {n}")
-    if rest_reward is None:
-        rest = np.full(n, float(small))
-    else:
-        rest = np.asarray(rest_reward, dtype=float)
-        if rest.shape != (n,) or not np.all(np.isfinite(rest)):
-            raise ValueError(f"rest_reward must be {n} finite numbers, one per state; got {rest_reward!r}")
+    n = check_int("n", n, low=2)
+    p = check_real("p", p, low=0, high=1, low_open=True)
+    big, small = check_real("big", big), check_real("small", small)
+    rest = np.full(n, small) if rest_reward is None else check_array("rest_reward", rest_reward, (n,))
     P, R = np.zeros((n, 2, n)), np.zeros((n, 2))
     for s in range(n):
         P[s, ADVANCE, (s + 1) % n] += p
@@ -62,14 +66,21 @@ def corridor_mdp(n: int = 5, *, step_cost: float = 0.0, goal_reward: float = 1.0
     pays ``-step_cost``; left from cell 0 stays put.  The goal absorbs with reward 0, so the
     discounted value of the MDP is the episodic return.  Used by VAPS, whose trace needs
     episodes.
+
+    Parameters
+    ----------
+    n : int, >= 2
+    step_cost, goal_reward : float
+    gamma : float, 0 <= gamma < 1
     """
-    if n < 2:
-        raise ValueError(f"n must be >= 2 states; got {n}")
-    P, R = np.zeros((n, 2, n)), np.full((n, 2), -float(step_cost))
+    n = check_int("n", n, low=2)
+    step_cost, goal_reward = check_real("step_cost", step_cost), check_real("goal_reward", goal_reward)
+    P, R = np.zeros((n, 2, n)), np.full((n, 2), -step_cost)
     for s in range(n - 1):
         P[s, 0, max(s - 1, 0)] = 1.0
         P[s, 1, s + 1] = 1.0
     R[n - 2, 1] = goal_reward
     P[n - 1, :, n - 1] = 1.0
     R[n - 1] = 0.0
-    return FiniteMDP(P, R, gamma, state_names=[f"c{s}" for s in range(n - 1)] + ["goal"], action_names=["left", "right"])
+    return FiniteMDP(P, R, gamma, state_names=[f"c{s}" for s in range(n - 1)] + ["goal"],
+                     action_names=["left", "right"])

@@ -43,5 +43,11 @@ def test_complex_step_through_a_linear_solve():
 def test_bad_input():
     with pytest.raises(TypeError, match="x must be real"):
         complex_step_gradient(f, np.array([1j, 0.0]))
-    with pytest.raises(ValueError, match="h must be a positive number"):
+    with pytest.raises(ValueError, match=r"h must satisfy 0 < h <= 1; got 0.0"):
         complex_step_gradient(f, np.zeros(2), h=0.0)
+    with pytest.raises(ValueError, match="h must be a finite real number"):
+        numerical_gradient(f, np.zeros(2), h=np.inf)
+    with pytest.raises(ValueError, match="x must be finite"):
+        numerical_gradient(f, np.array([np.nan, 0.0]))
+    with pytest.raises(TypeError, match="f must be a callable"):
+        complex_step_gradient("f", np.zeros(2))

@@ -4,7 +4,7 @@ import pytest
 
 from course_lib.mdp import FiniteMDP
 from course_lib.pg import exact
-from course_lib.testbeds import chain_mdp, lab_problems
+from course_lib.testbeds import chain_mdp, corridor_mdp, lab_problems
 from course_lib.policies import SoftmaxPolicy
 from course_lib.gradcheck import numerical_gradient as fd_grad
 
@@ -134,8 +134,27 @@ def test_chain_rest_reward():
     changed = chain_mdp(rest_reward=[0.1, 0.1, 3.0, 0.1])
     assert changed.R[2, 1] == 3.0 and changed.R[1, 1] == 0.1
     np.testing.assert_array_equal(changed.P, default.P)
-    with pytest.raises(ValueError, match="rest_reward must be 4 finite numbers"):
+    with pytest.raises(ValueError, match=r"rest_reward must have shape \(4,\); got shape \(2,\)"):
         chain_mdp(rest_reward=[1.0, 2.0])
+
+
+@pytest.mark.parametrize("kw, msg", [
+    (dict(n=2.5), "n must be an integer >= 2"),
+    (dict(p=0), "p must satisfy 0 < p <= 1"),
+    (dict(p=True), "p must be a finite real number"),
+    (dict(big=np.nan), "big must be a finite real number"),
+    (dict(small="0.5"), "small must be a finite real number"),
+])
+def test_chain_names_its_arguments(kw, msg):
+    with pytest.raises(ValueError, match=msg):
+        chain_mdp(**kw)
+
+
+def test_corridor_names_its_arguments():
+    with pytest.raises(ValueError, match="step_cost must be a finite real number; got nan"):
+        corridor_mdp(step_cost=np.nan)
+    with pytest.raises(ValueError, match="goal_reward must be a finite real number"):
+        corridor_mdp(goal_reward=True)
 
 
 @pytest.mark.parametrize("beta", [0.0, 0.5, 0.9, 0.99])

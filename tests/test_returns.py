@@ -25,8 +25,10 @@ def test_geometric_bound():
 @pytest.mark.parametrize("rewards, gamma, msg", [
     ([], 0.9, "time axis of length >= 1"),
     (5.0, 0.9, "time axis of length >= 1"),
-    ([1, 2], 1.5, r"gamma must be a number in \[0, 1\]; got 1.5"),
-    ([1, 2], "0.9", r"gamma must be a number in \[0, 1\]"),
+    ([1, 2], 1.5, r"gamma must satisfy 0 <= gamma <= 1; got 1.5"),
+    ([1, 2], "0.9", r"gamma must be a finite real number"),
+    ([1, np.nan], 0.9, r"rewards must be finite"),
+    (["a", "b"], 0.9, r"rewards must be a real array"),
 ])
 def test_bad_input(rewards, gamma, msg):
     with pytest.raises(ValueError, match=msg):
