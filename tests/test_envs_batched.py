@@ -11,7 +11,7 @@ def test_mountain_car_batch_matches_single_env_dynamics():
     rng = np.random.default_rng(0)
     batch = MountainCarBatch(64, actions=3, rng=1)
     state = np.stack([rng.uniform(-1.2, 0.49, 64), rng.uniform(-0.07, 0.07, 64)], axis=1)
-    batch.reset(state=state)
+    batch.reset(options={"state": state})
     actions = rng.integers(3, size=64)
     _, reward, term, trunc, info = batch.step(actions)
     single = MountainCar(actions=3)
@@ -144,12 +144,12 @@ def test_batch_step_validation(kernel):
     with pytest.raises(ValueError, match=r"actions must lie in \[0, 2\)"):
         b.step(np.array([0, 1, 5]))
     with pytest.raises(ValueError, match=r"state must have shape \(n_envs, 2\)"):
-        b.reset(state=np.zeros((2, 2)))
+        b.reset(options={"state": np.zeros((2, 2))})
     with pytest.raises(ValueError, match=r"actions must lie in \[0, 2\)"):
         b.step(np.array([-1, 0, 0]))
     with pytest.raises(ValueError, match=r"actions must be an integer array"):
         b.step(np.array([0.0, 1.0, 1.0]))
-    with pytest.raises(ValueError, match="n_envs must be a positive integer"):
+    with pytest.raises(ValueError, match="n_envs must be .*an integer >= 1"):   # check_int's message
         MountainCarBatch(0)
     with pytest.raises(ValueError, match="kernel must be"):
         MountainCarBatch(2, kernel="fortran")
@@ -169,3 +169,25 @@ def test_tabular_batch_is_a_batch_env():
     assert obs.shape == (3,) and info == {}
     with pytest.raises(ValueError, match="options must be None"):
         batch.reset(options={"state": 1})
+
+
+def test_check_batch_actions_names_its_counts():
+    from course_lib.envs.batched import check_batch_actions
+    with pytest.raises(ValueError, match="n_envs must be an integer >= 1; got 0"):
+        check_batch_actions(np.array([0, 1]), 0, 2)
+    with pytest.raises(TypeError, match="n_actions must be an integer >= 1; got 2.5"):
+        check_batch_actions(np.array([0, 1]), 2, 2.5)
+    with pytest.raises(TypeError, match="seed must be None"):
+        TabularBatchEnv(np.full((2, 2, 2), 0.5), np.zeros((2, 2, 2)), np.array([1.0, 0.0]), 2).reset(seed=1.5)
+
+
+def test_step_unchecked_is_step():
+    P = np.full((2, 2, 2), 0.5)
+    make = lambda: TabularBatchEnv(P, np.arange(8.0).reshape(2, 2, 2), np.array([0.5, 0.5]), 4, max_steps=3, rng=0)
+    a, b = make(), make()
+    a.reset(), b.reset()
+    for t in range(7):
+        acts = np.array([0, 1, 1, 0])
+        for x, y in zip(a.step(acts), b.step_unchecked(acts)):
+            np.testing.assert_array_equal(x["final_obs"] if isinstance(x, dict) else x,
+                                          y["final_obs"] if isinstance(y, dict) else y)

@@ -13,11 +13,25 @@ conventions (:class:`gymnasium.vector.VectorEnv`):
 * ``step(actions) -> (obs, reward, terminated, truncated, info)``, each of shape
   ``(num_envs,)`` (``obs`` and ``actions`` may have trailing axes);
 * ``metadata["autoreset_mode"]`` states what happens when a copy's episode ends:
-  ``SAME_STEP`` -- it is restarted within the same call and the observation it ended in
-  is ``info["final_obs"]`` -- or ``DISABLED`` -- it stays ended and stepping it again
-  is an error until ``reset()``;
+
+  - ``SAME_STEP`` (:class:`TabularBatchEnv`, :class:`~.mountain_car.MountainCarBatch` by
+    default): it is restarted within the same call and the observation it ended in is
+    ``info["final_obs"]``;
+  - ``DISABLED``: an ended copy is *frozen* until ``reset()`` -- later steps return its
+    last observation again, reward 0 and ``terminated``/``truncated`` False -- while the
+    other copies go on.  :class:`~.point_routes.PointRoutesBatch` and
+    :class:`~.gym_vector.GymVectorBatch` keep stepping even when every copy is frozen (a
+    caller's loop of fixed length runs to its end);
+    ``MountainCarBatch(autoreset=False)`` freezes the same way (its ``ended`` array marks
+    the copies) and raises ``RuntimeError`` (:data:`~.episode.ENDED`) once *every* copy has
+    ended; :class:`~.uris.URISBatch` truncates all copies together at ``max_steps`` and
+    raises ``RuntimeError`` (``ENDED``) on any step after that truncating step;
+
 * ``step`` before ``reset`` raises ``RuntimeError("call reset() before step()")``,
   the same error as the single environments.
+
+Used from chapter 3 on (:meth:`course_lib.mdp.FiniteMDP.simulator` under every learner of
+:mod:`course_lib.pg`) and by the mountain-car, URIS and PPO chapters.
 """
 from __future__ import annotations
 
@@ -54,7 +68,23 @@ class BatchEnv(VectorEnv):
 
 
 def check_batch_actions(actions, n_envs: int, n_actions: int) -> np.ndarray:
-    """Validate one action per copy: an integer array of shape ``(n_envs,)`` in ``[0, n_actions)``."""
+    """Validate one action per copy: an integer array of shape ``(n_envs,)`` in ``[0, n_actions)``.
+
+    Parameters
+    ----------
+    actions : array_like of int, shape (n_envs,)
+    n_envs : int, >= 1
+    n_actions : int, >= 1
+
+    Returns
+    -------
+    ndarray of int, shape (n_envs,)
+    """
+    return _check_actions(actions, check_int("n_envs", n_envs), check_int("n_actions", n_actions))
+
+
+def _check_actions(actions, n_envs: int, n_actions: int) -> np.ndarray:
+    """:func:`check_batch_actions` for counts already known valid (a batch's own step)."""
     a = np.asarray(actions)
     if a.shape != (n_envs,) or not np.issubdtype(a.dtype, np.integer):
         raise ValueError(f"actions must be an integer array of shape ({n_envs},); got {a.dtype} {a.shape}")
@@ -164,7 +194,7 @@ class TabularBatchEnv(BatchEnv):
         if options is not None and options != {}:
             raise ValueError(f"options must be None (TabularBatchEnv takes no reset options); got {options!r}")
         if seed is not None:
-            self.rng = as_generator(seed)
+            self.rng = as_generator(seed, name="seed")
         self.s = self._starts(self.num_envs)
         self.t[:] = 0
         return self.s.copy(), {}
@@ -172,7 +202,19 @@ class TabularBatchEnv(BatchEnv):
     def step(self, actions):
         """Move every copy by its action (an int array (num_envs,) in ``[0, A)``); see the class table."""
         self._require_reset(self.s is not None)
-        a = check_batch_actions(actions, self.num_envs, self.n_actions)
+        return self.step_unchecked(_check_actions(actions, self.num_envs, self.n_actions))
+
+    def step_unchecked(self, actions):
+        """:meth:`step` without validating ``actions``: for a learner whose actions are valid by construction.
+
+        The learners of :mod:`course_lib.pg` step this simulator millions of times with
+        actions drawn by :meth:`course_lib.policies.SoftmaxPolicy.sample`, which are always an
+        ``int64`` array of shape ``(num_envs,)`` in ``[0, A)``; checking them again at every
+        step costs about as much as the step itself.  Anything else passed here gives
+        undefined results (or a NumPy error): readers should call :meth:`step`.
+        """
+        self._require_reset(self.s is not None)
+        a = actions
         s_next = inverse_cdf(self.cum_P[self.s, a], self.rng.random(self.num_envs))
         reward = self.reward[self.s, a, s_next]
         self.t += 1
