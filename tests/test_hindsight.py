@@ -243,3 +243,17 @@ def test_displacement_fit_with_bincount_equals_add_at():
         ref.W -= ref.lr * (psi.T @ err + ref.l2 * ref.W)
         ref.V -= ref.lr * (per_entry * gV + ref.l2 * ref.V)
     assert np.array_equal(hid.W, ref.W) and np.array_equal(hid.V, ref.V)
+
+
+def test_zero_budgets_are_documented_edge_cases():
+    env = GridWorld(CORRIDOR, goal_conditioned=True, goal_anywhere=True)
+    policy = lambda s, g: np.ones(np.shape(s), dtype=int)   # noqa: E731
+    s, g = np.array([0, 1, 2]), np.array([0, 3, 2])
+    np.testing.assert_array_equal(rollout(env, policy, s, g, 0), [0.0, np.inf, 0.0])   # only s == g is solved
+    assert success_rate(env, policy, (s, g), max_steps=0) == pytest.approx(2 / 3)
+    model = DisplacementHID(env, n_iter=0)                 # fit is a no-op: the model stays untrained
+    model.fit(s, g, np.array([1, 1, 1]))
+    assert not model.W.any() and not model.V.any()
+    # n_relabel = 0 with HER replays the episode's own goal only: the same table as without HER
+    q0 = goal_q_learning(env, 5, her=True, n_relabel=0, length=6, rng=3)
+    np.testing.assert_array_equal(q0, goal_q_learning(env, 5, her=False, length=6, rng=3))

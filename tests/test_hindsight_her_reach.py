@@ -118,3 +118,15 @@ def test_divergence_by_magnitude_is_reported():
 
     with pytest.raises(FloatingPointError, match="exceed 1e\\+12 in magnitude; reduce alpha"):
         hr.reach_q_learning(PointReach(), 32, her=False, batch=16, tiles=tiles, rng=0, callback=blow_up)
+
+
+def test_zero_step_budget_and_zero_relabels():
+    env = PointReach(max_steps=5)
+    tiles = hr.DisplacementTiles(n_tilings=2, width=0.5)
+    w = np.zeros((tiles.n_features, 25))
+    x0, goals = np.array([[0.0, 0.0], [0.0, 0.0]]), np.array([[0.01, 0.0], [0.5, 0.0]])
+    assert hr.greedy_success(env, w, tiles, x0, goals, max_steps=0) == 0.5     # only the task already there
+    # n_relabel = 0 with HER replays the episode's own goal only: the same weights as without HER
+    kw = dict(batch=2, sweeps=1, tiles=tiles, rng=1)
+    np.testing.assert_array_equal(hr.reach_q_learning(env, 4, her=True, n_relabel=0, **kw),
+                                  hr.reach_q_learning(env, 4, her=False, **kw))

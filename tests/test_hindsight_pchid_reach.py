@@ -127,3 +127,10 @@ def test_bad_pehid_reach_arguments():
             pehid_reach(ENV, **(kw | bad))
     with pytest.raises(TypeError, match="env must be a PointReach"):
         pehid_reach("env", **kw)
+
+
+def test_zero_step_budget_solves_only_tasks_already_within_radius():
+    x = np.array([[0.0, 0.0], [0.0, 0.0]])
+    g = np.array([[0.01, 0.0], [0.5, 0.0]])
+    policy = lambda x, g: np.clip(10 * (g - x), -1, 1)   # noqa: E731
+    np.testing.assert_array_equal(cont.rollout_steps(ENV, policy, x, g, 0), [0.0, np.inf])

@@ -108,7 +108,8 @@ class PointReach(gym.Env):
         self._ended = False
 
     def _obs(self):
-        return {"observation": self._x.copy(), "achieved_goal": self._x.copy(), "desired_goal": self._g.copy()}
+        return {"observation": self._x.copy(), "achieved_goal": self._x.copy(),
+                "desired_goal": self._g.copy()}
 
     def _point(self, value, name):
         try:
@@ -130,7 +131,10 @@ class PointReach(gym.Env):
             raise ValueError(f"options may contain only 'state' and 'goal'; got {sorted(map(str, unknown))}")
         super().reset(seed=seed)
         options = options or {}
-        self._x = self._point(options["state"], "state") if "state" in options else self.np_random.uniform(-1, 1, 2)
+        if "state" in options:
+            self._x = self._point(options["state"], "state")
+        else:
+            self._x = self.np_random.uniform(-1, 1, 2)
         if "goal" in options:
             self._g = self._point(options["goal"], "goal")
         else:

@@ -39,6 +39,10 @@ def goal_q_learning(env: GridWorld, n_episodes: int, *, her: bool, length: int =
 
     ``callback(episode, Q)``, if given, runs every ``callback_every`` episodes.
 
+    Ranges: ``n_episodes, length, callback_every >= 1``; ``n_relabel >= 0`` relabelled goals
+    per transition when ``her`` (0 replays the episode's own goal only, as ``her=False``);
+    the rates as in :func:`check_rates`.
+
     ``env`` must be deterministic (``slip = 0``) with at least two cells.  With
     ``0 < alpha <= 1`` each update is a convex combination of the entry and a target, so for
     ``gamma < 1`` the table stays within ``[-1/(1-gamma), 0]``: no divergence check is needed.
@@ -82,7 +86,8 @@ def goal_q_learning(env: GridWorld, n_episodes: int, *, her: bool, length: int =
         for gl in goals:
             for t in range(len(at)):                                  # in time order, as an agent would
                 done = nx[t] == gl[t]
-                target = -1.0 + (0.0 if done else gamma * Q[nx[t], gl[t]].max())   # -1 per step; the goal ends it
+                # -1 per step; the goal ends it
+                target = -1.0 + (0.0 if done else gamma * Q[nx[t], gl[t]].max())
                 Q[st[t], gl[t], at[t]] += alpha * (target - Q[st[t], gl[t], at[t]])
         if callback is not None and ep % callback_every == 0:
             callback(ep, Q)

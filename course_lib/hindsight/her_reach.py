@@ -65,7 +65,8 @@ class DisplacementTiles:
         self.width = check_real("width", width, low=0.0, high=4.0, low_open=True)
         self.per_side = int(np.ceil(4 / self.width)) + 1
         self.n_features = self.n_tilings * self.per_side ** 2
-        self.offsets = (np.arange(self.n_tilings)[:, None] * np.array([1.0, 3.0]) / self.n_tilings % 1.0) * self.width
+        self.offsets = ((np.arange(self.n_tilings)[:, None] * np.array([1.0, 3.0]) / self.n_tilings % 1.0)
+                        * self.width)
 
     def __call__(self, d) -> np.ndarray:
         """Active tile of each tiling: displacements (M, 2) -> int (M, n_tilings) (clipped to [-2, 2]^2)."""
@@ -99,8 +100,8 @@ def greedy_success(env: PointReach, w, tiles: DisplacementTiles, x0, goals,
                    max_steps: int | None = None) -> float:
     """Fraction of tasks ``(x0[i], goals[i])`` (shapes (M, 2), M >= 1) the greedy policy of ``w`` solves.
 
-    Each task runs for ``max_steps`` steps (default ``env.max_steps``) and counts as solved
-    once within ``radius`` of its goal.
+    Each task runs for ``max_steps >= 0`` steps (default ``env.max_steps``; 0 counts only the
+    tasks that start within ``radius``) and counts as solved once within ``radius`` of its goal.
     """
     check_reach_env(env)
     w, tiles = _check_weights(w, tiles)
@@ -123,6 +124,10 @@ def reach_q_learning(env: PointReach, n_episodes: int, *, her: bool, batch: int 
     ``n_episodes`` is rounded up to a whole number of batches; ``callback(episodes, w)``
     runs after every batch.  Raises ``FloatingPointError`` if the weights become NaN/inf or
     exceed :data:`~course_lib._checks.DIVERGENCE_LIMIT` in magnitude.
+
+    Ranges: ``n_episodes, batch, sweeps >= 1``; ``n_relabel >= 0`` relabelled goals per
+    transition when ``her`` (0 replays the episode's own goal only, as ``her=False``); the
+    rates as in :func:`~course_lib.hindsight.her.check_rates`.
     """
     check_reach_env(env)
     n_episodes, batch, sweeps = (check_int(k, v) for k, v in

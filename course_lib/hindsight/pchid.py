@@ -125,7 +125,8 @@ def rollout(env: GridWorld, policy: Policy, s, g, max_steps: int) -> np.ndarray:
 
     ``policy`` maps arrays of cells and goals (M,) to actions (M,) in {-1, 0, 1, 2, 3}; an
     action of -1 means "no idea" (the pair is outside the policy's domain) and counts as
-    failure.  Returns float (M,).
+    failure.  ``max_steps >= 0`` (with 0 only the pairs with ``s == g`` are solved, in 0 steps).
+    Returns float (M,).
     """
     check_grid_env(env)
     _check_policy(policy)
@@ -227,13 +228,17 @@ class DisplacementHID:
     """Softmax HID model over features of the displacement :math:`g - s`.
 
     Logits are :math:`W^T\\psi(g - s) + V[s, \\text{pattern}(g - s)]`: a part shared by all
-    cells, :math:`\\psi = (1, \\Delta r/n, \\Delta c/n, \\operatorname{sign}\\Delta r, \\operatorname{sign}\\Delta c)`,
+    cells, :math:`\\psi = (1, \\Delta r/n, \\Delta c/n, \\operatorname{sign}\\Delta r,
+    \\operatorname{sign}\\Delta c)`,
     which generalises ("move towards the goal") to pairs never seen; and a per-cell term
     indexed by the 9 sign patterns of the displacement, which can learn detours.  Fitted
     by full-batch gradient descent on the cross-entropy with L2 penalty ``l2``: each call to
     :meth:`fit` continues from the current weights (a warm start, never a reset) for ``n_iter``
     steps of size ``lr``, the step of each per-cell entry scaled by the number of examples over
     the number that entry sees.
+
+    Ranges: ``l2 >= 0``, ``lr > 0``, ``n_iter >= 0`` (0 makes :meth:`fit` a no-op: the model
+    stays as it is, untrained if new).
     """
 
     def __init__(self, env: GridWorld, *, l2: float = 1e-3, n_iter: int = 300, lr: float = 1.0) -> None:
@@ -275,17 +280,18 @@ class DisplacementHID:
         psi, pattern = self._features(s, g)
         n_pair = Y.sum(axis=1, keepdims=True)
         cell = s * 9 + pattern                                 # flat index of V[s, pattern]
-        count = np.bincount(cell, weights=n_pair[:, 0], minlength=self.V.shape[0] * 9).reshape(self.V.shape[:2])
+        count = np.bincount(cell, weights=n_pair[:, 0],
+                            minlength=self.V.shape[0] * 9).reshape(self.V.shape[:2])
         per_entry = n / np.maximum(count, 1.0)[:, :, None]     # each V[s, pattern] sees only its own examples
         entry = (cell[:, None] * 4 + np.arange(4)).ravel()    # flat index of V[s, pattern, a], row by row
         for _ in range(self.n_iter):
             z = psi @ self.W + self.V[s, pattern]
             p = softmax(z)
-            err = (n_pair * p - Y) / n                         # gradient of the mean cross-entropy w.r.t. logits
+            err = (n_pair * p - Y) / n                 # gradient of the mean cross-entropy w.r.t. logits
             # sum of err over the pairs sharing V[s, pattern]: np.add.at's sums, in its order, but faster
             gV = np.bincount(entry, weights=err.ravel(), minlength=self.V.size).reshape(self.V.shape)
             self.W -= self.lr * (psi.T @ err + self.l2 * self.W)
-            # a step per entry scaled to its own examples (a diagonal preconditioner), so rare detours are learnt
+            # a step per entry scaled to its own examples (a diagonal preconditioner): rare detours are learnt
             self.V -= self.lr * (per_entry * gV + self.l2 * self.V)
         return self
 
@@ -358,7 +364,10 @@ def train_pchid(env: GridWorld, states, actions, K: int, *, model: str = "tabula
 
 
 def success_rate(env: GridWorld, policy: Policy, pairs, max_steps: int = 50) -> float:
-    """Fraction of ``pairs = (s, g)`` (two int arrays (M,), M >= 1) the policy solves in ``max_steps``."""
+    """Fraction of ``pairs = (s, g)`` (two int arrays (M,), M >= 1) the policy solves in ``max_steps``.
+
+    ``max_steps >= 0``; with 0 only the pairs with ``s == g`` count as solved (see :func:`rollout`).
+    """
     check_grid_env(env, deterministic=False)
     s, g = check_cell_pairs(env, pairs, "pairs")
     return float(np.isfinite(rollout(env, policy, s, g, max_steps)).mean())

@@ -158,6 +158,8 @@ def rollout_steps(env: PointReach, policy: Policy, x, g, max_steps: int) -> np.n
     moved up to ten times faster than ``max_speed`` and beat :func:`min_steps`.  The book's
     policies already clip, so no printed number changed.)
 
+    ``max_steps >= 0``; with 0 only the tasks that start within ``radius`` are solved (in 0 steps).
+
     Returns
     -------
     ndarray of float, shape (M,)
@@ -225,7 +227,8 @@ def train_pchid(env: PointReach, positions, actions, K: int, *,
     for k in range(1, K + 1):
         x, g = positions[:, :-k].reshape(-1, 2), positions[:, k:].reshape(-1, 2)
         u = actions[:, : T - k + 1].reshape(-1, 2)
-        keep = k_step_test(env, model.policy, x, g, k) if k > 1 else np.linalg.norm(x - g, axis=1) > env.radius
+        keep = (k_step_test(env, model.policy, x, g, k) if k > 1
+                else np.linalg.norm(x - g, axis=1) > env.radius)
         accepted[k] = (x[keep], g[keep], u[keep])
         data.append(accepted[k])
         model.fit(*(np.concatenate(c) for c in zip(*data)))

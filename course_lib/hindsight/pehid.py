@@ -80,6 +80,10 @@ def pehid_grid(env: GridWorld, *, n_rounds: int, episodes_per_round: int, K: int
     boolean mask of :func:`~course_lib.hindsight.pchid.hindsight_pairs` ``(states, actions, k)``
     that entered the data.
 
+    Ranges: ``n_rounds, episodes_per_round, length >= 1``; ``1 <= K <= length``;
+    ``1 >= eps_start >= eps_end >= 0`` (0: purely greedy).  ``model_kw`` go to
+    :class:`~course_lib.hindsight.pchid.DisplacementHID`.
+
     Returns
     -------
     model : DisplacementHID
@@ -152,8 +156,10 @@ def pehid_reach(env: PointReach, *, n_rounds: int, episodes_per_round: int, K: i
                 sigma_start: float = 1.0, sigma_end: float = 0.1, eval_tasks=None, rng=None) -> tuple:
     """PEHID on PointReach with :class:`~course_lib.hindsight.pchid_reach.LinearHID` and Gaussian exploration.
 
-    ``eval_tasks = (x, g)``, two arrays (M, 2) with M >= 1, if given.  Returns ``(model,
-    steps, success)`` as :func:`pehid_grid` does.
+    ``eval_tasks = (x, g)``, two arrays (M, 2) with M >= 1, if given.  Ranges as in
+    :func:`pehid_grid`, with ``sigma_start >= sigma_end >= 0`` (no upper bound: the actions are
+    clipped to the box; 0 means no noise).  Returns ``(model, steps, success)`` as
+    :func:`pehid_grid` does.
     """
     reach.check_reach_env(env)
     n_rounds, episodes_per_round, length, K = _check_rounds(n_rounds, episodes_per_round, length, K)
