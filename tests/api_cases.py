@@ -180,7 +180,8 @@ c("MountainCarBatch.reset", lambda: dict(seed=0, state=None), obj=car_batch, kin
 c("MountainCarBatch.step", lambda: dict(actions=np.array([0, 1])), obj=lambda: reset(car_batch()),
   index={"actions": 2})
 c("mountain_car.mountain_car_step", lambda: dict(p=np.array([-0.5, 0.1]), v=np.array([0.0, 0.01]),
-                                                 thrust=np.array([1.0, -1.0])))
+                                                 thrust=np.array([1.0, -1.0])),
+  free=("p", "v", "thrust"))      # documented: broadcastable against each other (the single car passes scalars)
 
 
 def point_reach():
@@ -191,8 +192,11 @@ c("PointReach", lambda: dict(max_speed=0.1, radius=0.05, max_steps=10))
 c("PointReach.reset", lambda: dict(seed=0, options=None), obj=reach, kinds={"seed": "seed"})
 c("PointReach.step", lambda: dict(action=np.array([0.05, 0.0])), obj=lambda: reset(reach()))
 c("PointReach.compute_reward", lambda: dict(achieved_goal=np.array([0.1, 0.1]), desired_goal=np.array([0.2, 0.1]),
-                                            info=None), obj=reach)
-c("point_reach.point_reach_step", lambda: dict(x=np.array([[0.1, 0.2]]), u=np.array([[0.05, 0.0]]), max_speed=0.1))
+                                            info=None), obj=reach,
+  free=("achieved_goal", "desired_goal"))   # documented: shapes (..., 2), broadcast (HER relabels batches)
+c("point_reach.point_reach_step", lambda: dict(x=np.array([[0.1, 0.2]]), u=np.array([[0.05, 0.0]]),
+                                               max_speed=0.1),
+  free=("x", "u"))                          # documented: shapes (..., 2), broadcast against each other
 
 
 def routes():
@@ -242,14 +246,15 @@ c("uris.uris_parameters", lambda: dict(params="corrected"))
 c("experiments.mountain_car.discretise", lambda: dict(p=np.array([-0.5, 0.3]), v=np.array([0.0, 0.05])))
 c("experiments.mountain_car.greedy_lengths", lambda: dict(Q=np.zeros((2, 27000, 3)), n_episodes=2, rng=0))
 c("experiments.mountain_car.held_random_lengths", lambda: dict(holds=(1, 5), n_actions=(3, 2), n_episodes=2, rng=0),
-  kinds={"holds": "array", "n_actions": "skip"})
+  kinds={"holds": "array", "n_actions": "skip"}, free=("holds",))     # any number of holds
 c("experiments.mountain_car.policy_lengths", lambda: dict(choose=lambda p, v, alive: np.full(p.shape, 2),
                                                           n_episodes=2, rng=0, thrusts=(-1.0, 0.0, 1.0)))
 c("experiments.mountain_car.q_learning", lambda: dict(n_runs=2, checkpoints=[0, 20], epsilon=0.3, gamma=0.95,
                                                       alpha=0.5, n_eval=2, rng=0, progress=None),
   kinds={"checkpoints": "array"}, free=("checkpoints",))
 c("experiments.mountain_car.npga", lambda: dict(n_runs=2, n_phases=1, alpha=3e-4, beta=0.998, phase_steps=20,
-                                                n_eval=2, n_hidden=3, rng=0, progress=None))
+                                                n_eval=2, n_hidden=3, rng=0, progress=None),
+  low={"n_phases": 0})            # documented: 0 phases is the initial evaluation alone
 c("experiments.mountain_car.reference_lengths", lambda: dict(n_episodes=2, n_repeats=2, rng=0))
 c("experiments.mountain_car.scaled_inputs", lambda: dict(p=np.array([-0.5, 0.3]), v=np.array([0.0, 0.05])))
 c("records.load_record", lambda: dict(name=_a_record(), folder=None), kinds={"name": "object"})
@@ -275,11 +280,14 @@ def _a_record():
 
 c("experiments.uris.npga_uris", lambda: dict(n_runs=2, n_episodes=1, alpha=1e-5, beta=0.99, variant="fixed",
                                              half=20.0, offset=0.0, init_scale=0.1, kernel="numba", rng=0,
-                                             progress=None))
-c("experiments.uris.episode_numpy", uris_episode_args, kinds={"z": "object"})
+                                             progress=None),
+  ranges={"alpha": (0, None, False, False)})      # documented alpha >= 0 (0: the untrained policy, ch08)
+c("experiments.uris.episode_numpy", uris_episode_args, kinds={"z": "object"},
+  ranges={"alpha": (0, None, False, False)})      # documented alpha >= 0 (0: the trace alone, ch08)
 c("experiments.uris.grid", lambda: dict(n_runs=2, n_episodes=50, alphas=(1e-5,), betas=(0.99,), rng=0, kernel="numba",
                                         n_jobs=1, progress=None),
-  kinds={"alphas": "array", "betas": "array"}, low={"n_jobs": -1}, free=("alphas", "betas"))
+  kinds={"alphas": "array", "betas": "array", "n_jobs": "skip"}, free=("alphas", "betas"))
+# n_jobs: -1 (every core) is valid and 0 is not -- not a count range; tests/test_experiments_uris.py checks it
 c("experiments.uris.run_controller", lambda: dict(policy=lambda obs, batch: np.zeros(len(obs), dtype=int),
                                                   batch=uris_batch_reset(), n_steps=3, rng=0, retarget_every=None))
 c("experiments.uris.bin_returns", lambda: dict(returns=-np.arange(12).reshape(2, 6), size=3), free=("returns",))
@@ -318,13 +326,15 @@ c("pchid_reach.LinearHID.features", lambda: dict(x=xg()[0], g=xg()[1]), obj=lin_
 c("pchid_reach.LinearHID.fit", lambda: dict(x=xg()[0], g=xg()[1], u=np.array([[0.1, 0.0], [-0.1, 0.1]])),
   obj=lin_hid)
 c("pchid_reach.LinearHID.policy", lambda: dict(x=xg()[0], g=xg()[1]), obj=lin_hid)
-c("pchid_reach.rollout_steps", lambda: dict(env=reach(), policy=lin_hid().policy, x=xg()[0], g=xg()[1], max_steps=3))
+c("pchid_reach.rollout_steps", lambda: dict(env=reach(), policy=lin_hid().policy, x=xg()[0], g=xg()[1], max_steps=3),
+  low={"max_steps": 0})                     # documented: 0 steps solves only tasks already within radius
 c("pchid_reach.k_step_test", lambda: dict(env=reach(), policy=lin_hid().policy, x=xg()[0], g=xg()[1], k=2))
 c("pchid_reach.train_pchid", lambda: dict(env=reach(), positions=reach_data()[0], actions=reach_data()[1], K=2,
                                          callback=None))
 
 c("her.goal_q_learning", lambda: dict(env=grid(goal_conditioned=True), n_episodes=2, her=True, length=5, epsilon=0.2,
-                                      alpha=0.5, gamma=0.95, n_relabel=2, rng=0, callback=None, callback_every=50))
+                                      alpha=0.5, gamma=0.95, n_relabel=2, rng=0, callback=None, callback_every=50),
+  low={"n_relabel": 0})                     # documented: 0 relabelled goals = plain goal-conditioned Q
 
 
 def tiles():
@@ -334,7 +344,8 @@ def tiles():
 
 c("her_reach.DisplacementTiles", lambda: dict(n_tilings=2, width=0.5))
 c("her_reach.reach_q_learning", lambda: dict(env=reach(), n_episodes=2, her=True, batch=2, epsilon=0.3, alpha=1.0,
-                                             gamma=0.98, n_relabel=2, sweeps=1, tiles=tiles(), rng=0, callback=None))
+                                             gamma=0.98, n_relabel=2, sweeps=1, tiles=tiles(), rng=0, callback=None),
+  low={"n_relabel": 0})                     # documented: 0 relabelled goals = plain goal-conditioned Q
 
 
 def reach_w():
@@ -342,7 +353,8 @@ def reach_w():
 
 
 c("her_reach.greedy_success", lambda: dict(env=reach(), w=reach_w(), tiles=tiles(), x0=xg()[0], goals=xg()[1],
-                                           max_steps=3))
+                                           max_steps=3),
+  low={"max_steps": 0})                     # documented: 0 steps solves only tasks already within radius
 
 
 def walks():
@@ -363,7 +375,8 @@ def gpolicy():
 c("pchid.shortest_path_lengths", lambda: dict(env=grid(goal_conditioned=True)))
 c("pchid.random_walks", lambda: dict(env=grid(goal_conditioned=True), n_episodes=2, length=3, rng=0))
 c("pchid.rollout", lambda: dict(env=grid(goal_conditioned=True), policy=gpolicy(), s=np.array([0, 1]),
-                                g=np.array([2, 3]), max_steps=3), index={"s": N_CELLS, "g": N_CELLS})
+                                g=np.array([2, 3]), max_steps=3), index={"s": N_CELLS, "g": N_CELLS},
+  low={"max_steps": 0})                     # documented: a budget of 0 steps solves only s == g
 c("pchid.k_step_test", lambda: dict(env=grid(goal_conditioned=True), policy=gpolicy(), s=np.array([0, 1]),
                                     g=np.array([2, 3]), k=2), index={"s": N_CELLS, "g": N_CELLS})
 c("pchid.hindsight_pairs", lambda: dict(states=walks()[0], actions=walks()[1], k=1),
@@ -380,7 +393,8 @@ def disp_hid():
     return DisplacementHID(grid(goal_conditioned=True), n_iter=5)
 
 
-c("pchid.DisplacementHID", lambda: dict(env=grid(goal_conditioned=True), l2=1e-3, n_iter=5, lr=1.0))
+c("pchid.DisplacementHID", lambda: dict(env=grid(goal_conditioned=True), l2=1e-3, n_iter=5, lr=1.0),
+  low={"n_iter": 0})                        # documented: n_iter = 0 makes fit a no-op (the untrained model)
 c("pchid.DisplacementHID.logits", lambda: dict(s=np.array([0, 1]), g=np.array([1, 2])), obj=disp_hid,
   index={"s": N_CELLS, "g": N_CELLS}, free=("s", "g"))
 c("pchid.DisplacementHID.fit", lambda: dict(s=np.array([0, 1]), g=np.array([1, 2]), a=np.array([1, 1])),
@@ -391,7 +405,7 @@ c("pchid.train_pchid", lambda: dict(env=grid(goal_conditioned=True), states=walk
                                     model="tabular", callback=None), index={"states": N_CELLS, "actions": 4})
 c("pchid.success_rate", lambda: dict(env=grid(goal_conditioned=True), policy=gpolicy(),
                                      pairs=(np.array([0, 1]), np.array([2, 3])), max_steps=3),
-  kinds={"pairs": "object"})
+  kinds={"pairs": "object"}, low={"max_steps": 0})   # documented: 0 steps solves only s == g
 
 c("pehid.linear_schedule", lambda: dict(start=1.0, end=0.1, n=3))
 c("pehid.pehid_grid", lambda: dict(env=grid(goal_conditioned=True), n_rounds=1, episodes_per_round=2, K=2, length=4,
@@ -399,7 +413,7 @@ c("pehid.pehid_grid", lambda: dict(env=grid(goal_conditioned=True), n_rounds=1, 
                                    rng=0), ranges={"eps_start": (0, 1, False, False), "eps_end": (0, 1, False, False)})
 c("pehid.pehid_reach", lambda: dict(env=reach(), n_rounds=1, episodes_per_round=2, K=2, length=4, sigma_start=1.0,
                                     sigma_end=0.1, eval_tasks=None, rng=0),
-  ranges={"sigma_start": (0, None, True, False), "sigma_end": (0, None, True, False)})
+  ranges={"sigma_start": (0, None, False, False), "sigma_end": (0, None, False, False)})  # sigma 0: no noise
 
 # --- course_lib.hybrid -------------------------------------------------------------------------
 
@@ -598,7 +612,9 @@ c("npga.SoftmaxNetwork.grad_log_prob", lambda: dict(y=snet_fwd()[1], h=snet_fwd(
 c("npga.SoftmaxNetwork.log_prob", lambda: dict(y=snet_fwd()[1], u=np.array([0, 2])), obj=snet, index={"u": 3})
 c("npga.SoftmaxNetwork.olpomdp_step", lambda: dict(z=snet().zeros_like(), grad=snet().zeros_like(),
                                                    reward=np.array([1.0, 0.0]), alpha=0.1, beta=0.9), obj=snet,
-  kinds={"z": "object", "grad": "object"})
+  kinds={"z": "object", "grad": "object"}, free=("reward",),
+  ranges={"alpha": (0, None, False, False)})      # documented: reward (R,) or a scalar; alpha >= 0
+c("npga.SoftmaxNetwork.act", lambda: dict(y=snet_fwd()[1], rng=0, uniforms=None, score=True), obj=snet)
 c("npga.SoftmaxNetwork.check_finite", lambda: dict(step=3), obj=snet, low={"step": 0})
 # --- course_lib.ou -----------------------------------------------------------------------------
 
@@ -809,7 +825,8 @@ c("balance.Pendulum", lambda: dict(g=9.81, length=1.0, mass=1.0, damping=0.1, u_
 c("balance.Pendulum.step", lambda: dict(s=np.array([[0.1, 0.0], [-0.1, 0.2]]), u=np.array([0.5, -0.5])), obj=pend)
 c("balance.rbf_features", lambda: dict(s=np.array([[0.1, 0.0], [-0.1, 0.2]])))
 c("balance.balance_actor_critic", lambda: dict(n_episodes=2, n_runs=2, max_steps=5, sigma=1.0, alpha_p=2.0,
-                                               alpha_v=0.5, gamma=0.95, beta=0.7, lam=0.7, rng=0, body=None))
+                                               alpha_v=0.5, gamma=0.95, beta=0.7, lam=0.7, rng=0, body=None),
+  ranges={"alpha_p": (0, None, False, False), "alpha_v": (0, None, False, False)})   # documented >= 0
 
 
 def hover():
@@ -845,11 +862,13 @@ def gait():
 c("quadruped.GaitSpeed", lambda: dict(v_max=0.45, noise=0.01, seed=2004), ranges={"v_max": (0, None, True, False),
                                                                                  "noise": (0, None, False, False)},
   low={"seed": 0})
-c("quadruped.GaitSpeed.speed", lambda: dict(theta=np.full((2, 12), 0.5)), obj=gait)
-c("quadruped.GaitSpeed.measure", lambda: dict(theta=np.full((2, 12), 0.5), rng=0), obj=gait)
+c("quadruped.GaitSpeed.speed", lambda: dict(theta=np.full((2, 12), 0.5)), obj=gait, free=("theta",))
+c("quadruped.GaitSpeed.measure", lambda: dict(theta=np.full((2, 12), 0.5), rng=0), obj=gait, free=("theta",))
+# theta (..., 12): documented leading batch axes (any number)
 c("quadruped.finite_difference_pg", lambda: dict(objective=gait(), theta0=np.full(12, 0.5),
                                                  n_iters=2, epsilon=0.1, n_policies=4, eta=2.0, n_runs=2, rng=0),
-  ranges={"epsilon": (0, None, True, False), "eta": (0, None, True, False)})
+  ranges={"epsilon": (0, None, True, False), "eta": (0, None, True, False)},
+  low={"n_iters": 0})             # documented n_iters >= 0: the path is theta0 alone
 
 
 def lifter():
@@ -862,11 +881,13 @@ c("weightlifter.Weightlifter", lambda: dict(masses=(1.0, 1.0, 2.0), inertia=(6.0
                                             via=(0.3, 1.0, -1.0)),
   nonneg=("masses", "inertia", "torque_limits"), ranges={"T": (0, None, True, False)})
 c("weightlifter.Weightlifter.gravity", lambda: dict(q=np.zeros((2, 3))), obj=lifter)
-c("weightlifter.Weightlifter.simulate", lambda: dict(params=np.zeros(12)), obj=lifter)
-c("weightlifter.Weightlifter.cost", lambda: dict(params=np.zeros((2, 12))), obj=lifter)
+c("weightlifter.Weightlifter.simulate", lambda: dict(params=np.zeros(12)), obj=lifter, free=("params",))
+c("weightlifter.Weightlifter.cost", lambda: dict(params=np.zeros((2, 12))), obj=lifter, free=("params",))
+# params: documented (B, 12) or (12,) -- one axis more or less is valid; 11 entries are refused
 c("weightlifter.simple_random_search", lambda: dict(f=lambda th: np.sum(th ** 2, -1), theta0=np.ones(3), n_iters=2,
                                                     sigma=0.5, sigma_min=0.01, decay=0.9, beta=0.5, n_runs=2, rng=0),
-  ranges={"sigma_min": (0, None, True, False), "decay": (0, 1, True, False), "beta": (0, 1, False, False)})
+  ranges={"sigma_min": (0, None, True, False), "decay": (0, 1, True, False), "beta": (0, 1, False, False)},
+  low={"n_iters": 0}, free=("theta0",))   # documented n_iters >= 0; f is generic: any P
 
 # --- course_lib.social, social_experiment ------------------------------------------------------
 
@@ -952,8 +973,11 @@ ENVS = {
 
 # --- added while issue 18/19 landed (helpers made public by the validation work) ------------------
 
-c("mountain_car.mountain_car_starts", lambda: dict(n=2, rng=0))
-c("experiments.uris.check_episode_args", uris_episode_args, kinds={"z": "object"})
+c("mountain_car.mountain_car_starts", lambda: dict(n=2, rng=0), low={"n": 0})   # documented n >= 0 (empty)
+c("experiments.uris.check_episode_args", uris_episode_args, kinds={"z": "object"},
+  ranges={"alpha": (0, None, False, False)})      # documented alpha >= 0
+c("experiments.uris.check_weights", lambda: dict(net=uris_net(), step=3, cause="reduce alpha"),
+  low={"step": 0}, kinds={"cause": "skip"})
 c("experiments.uris.setting_seed", lambda: dict(seed=0, alpha=1e-5, beta=0.99, alphas=(1e-6, 1e-5), betas=(0.99,)),
   low={"seed": 0}, kinds={"alphas": "skip", "betas": "skip"})
 c("experiments.uris.initial_network", lambda: dict(n_runs=2, rng=0, init_scale=0.1),
