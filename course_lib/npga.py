@@ -40,17 +40,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import check_array, check_finite_state, check_index, check_int, check_real
+from ._checks import check_array, check_distribution, check_finite_state, check_index, check_int, check_real
 from .rng import as_generator
 from .sampling import categorical_from_uniforms, softmax
 
-__all__ = ["SoftmaxNetwork", "NAMES", "sample_from_uniforms"]
+__all__ = ["SoftmaxNetwork", "NAMES"]
 
 NAMES = ("W1", "b1", "W2", "b2")
-
-#: The old name of :func:`course_lib.sampling.categorical_from_uniforms`, kept while
-#: ``course_lib.experiments.uris`` and chapter 8 still import it from here.
-sample_from_uniforms = categorical_from_uniforms
 
 
 def _array(name: str, x, shape: tuple, *, allow_complex: bool = False, finite: bool = True) -> np.ndarray:
@@ -62,6 +58,16 @@ def _array(name: str, x, shape: tuple, *, allow_complex: bool = False, finite: b
             raise ValueError(f"{name} must be finite; got {int((~np.isfinite(x)).sum())} NaN/inf entries")
         return x
     return check_array(name, x, shape, allow_complex=allow_complex, finite=finite)
+
+
+def _probabilities(probs, shape: tuple, *, allow_complex: bool = False) -> np.ndarray:
+    """``probs`` (R, O): finite, each row a distribution (non-negative, summing to 1; for a complex
+    array -- the complex step -- its real part).  A fast path for a float ndarray already right."""
+    probs = _array("probs", probs, shape, allow_complex=allow_complex)
+    real = probs.real
+    if not ((real >= 0).all() and (np.abs(real.sum(axis=1) - 1.0) <= 1e-8).all()):
+        check_distribution("probs", real, shape)                          # raises, naming the bad row
+    return probs
 
 
 def _actions(u, n: int, n_runs: int) -> np.ndarray:
@@ -112,44 +118,88 @@ class SoftmaxNetwork:
 
         ``y`` (R, I) is a finite real array; the parameters may be complex (complex-step checks).
         """
-        y = self._observations(y)
+        return self._forward(self._observations(y))
+
+    def _forward(self, y):
+        """:meth:`forward` without the argument check (:meth:`act`'s inner step)."""
         p = self.params
         h = np.tanh(np.einsum("rhi,ri->rh", p["W1"], y) + p["b1"])
         o = np.einsum("roh,rh->ro", p["W2"], h) + p["b2"]
         return h, o, softmax(o)                                             # (5.3)
 
     def sample(self, probs, rng):
-        """One action per run from (R, O) probabilities: an integer array (R,).
+        """One action per run from (R, O) probabilities (each row a distribution): an integer array (R,).
 
         Draws ``rng.random(R)`` and inverts each row's CDF
         (:func:`course_lib.sampling.categorical_from_uniforms`; the CDF is normalised by its
         last entry, which moves a draw only when ``u`` lies within ~1 ulp of a CDF value).
         """
-        probs = _array("probs", probs, (self.n_runs, self.n_out))
+        probs = _probabilities(probs, (self.n_runs, self.n_out))
         return categorical_from_uniforms(probs, as_generator(rng).random(self.n_runs))
 
     def grad_log_prob(self, y, h, probs, u) -> dict:
         """:math:`\\nabla\\ln\\Pr_u` by back-propagating the soft-max error, eqs. (5.4)-(5.6).
 
-        ``y`` (R, I), ``h`` (R, H) and ``probs`` (R, O) from :meth:`forward`; ``u`` (R,) actions.
+        ``y`` (R, I), ``h`` (R, H) and ``probs`` (R, O) from :meth:`forward` (finite; ``h`` and
+        ``probs`` may be complex, ``probs``' real part a distribution per row); ``u`` (R,) actions.
         """
         y = self._observations(y)
-        h = _array("h", h, (self.n_runs, self.n_hidden), allow_complex=True, finite=False)
-        probs = _array("probs", probs, (self.n_runs, self.n_out), allow_complex=True, finite=False)
-        u = _actions(u, self.n_out, self.n_runs)
+        h = _array("h", h, (self.n_runs, self.n_hidden), allow_complex=True)
+        probs = _probabilities(probs, (self.n_runs, self.n_out), allow_complex=True)
+        return self._grad_log_prob(y, h, probs, _actions(u, self.n_out, self.n_runs))
+
+    def _grad_log_prob(self, y, h, probs, u) -> dict:
+        """:meth:`grad_log_prob` without the argument checks (:meth:`act`'s inner step)."""
         e = np.eye(self.n_out)[u] - probs                                   # (5.4)
         delta_o = e                                                         # (5.5), linear outputs
         delta_h = (1.0 - h ** 2) * np.einsum("ro,roh->rh", delta_o, self.params["W2"])   # (5.6)
         return {"W1": delta_h[:, :, None] * y[:, None, :], "b1": delta_h,
                 "W2": delta_o[:, :, None] * h[:, None, :], "b2": delta_o}
 
+    def act(self, y, rng=None, *, uniforms=None, score: bool = True):
+        """One step of a learner: :meth:`forward`, one action per run, and its score.
+
+        The same arithmetic and draws as ``h, _, p = forward(y)``; ``u = sample(p, rng)`` (or
+        ``categorical_from_uniforms(p, uniforms)``); ``grad_log_prob(y, h, p, u)``, with ``y``
+        checked once (the learners call this on every step).
+
+        Parameters
+        ----------
+        y : ndarray, shape (R, I)
+            Finite observations.
+        rng : None, int or Generator
+            Draws ``rng.random(R)`` for the actions, unless ``uniforms`` is given.
+        uniforms : ndarray, shape (R,), optional
+            The uniforms in [0, 1) of the draw (then ``rng`` is not used).
+        score : bool
+            Also return the score (``False``: ``grad`` is None).
+
+        Returns
+        -------
+        u : ndarray of int, shape (R,)
+        grad : dict of ndarray or None
+            :math:`\\nabla\\ln\\Pr_u`, one array per parameter (its shape).
+        """
+        y = self._observations(y)
+        if uniforms is None:
+            uniforms = as_generator(rng).random(self.n_runs)
+        else:
+            uniforms = _array("uniforms", uniforms, (self.n_runs,))
+            if not ((0 <= uniforms).all() and (uniforms < 1).all()):
+                raise ValueError(f"uniforms must lie in [0, 1); got values in [{uniforms.min()}, "
+                                 f"{uniforms.max()}]")
+        h, _, probs = self._forward(y)
+        u = categorical_from_uniforms(probs, uniforms)
+        return u, (self._grad_log_prob(y, h, probs, u) if score else None)
+
     def log_prob(self, y, u) -> np.ndarray:
         """:math:`\\ln\\Pr_u` per run (R,), for checking :meth:`grad_log_prob` by finite differences.
 
-        The log-soft-max of :func:`course_lib.sampling.log_softmax`, rounded as
-        :math:`(o_u - m) - \\ln\\sum_a e^{o_a - m}` rather than its :math:`o_u - (m + \\ln\\sum)`:
-        the last bit differs, and chapter 8 prints a finite-difference check of this function
-        (``log_softmax(o)`` here moves its printed 5.6e-10 to 1.1e-09).
+        The one deliberate second log-soft-max of the library: it rounds
+        :math:`(o_u - m) - \\ln\\sum_a e^{o_a - m}` where :func:`course_lib.sampling.log_softmax`
+        rounds :math:`o_u - (m + \\ln\\sum_a e^{o_a - m})` (:math:`m` the largest real part).  The last
+        bit differs, and chapter 8 prints a finite-difference check of this function: with
+        ``sampling.log_softmax`` its printed 5.6e-10 would become 1.1e-09.
         """
         u = _actions(u, self.n_out, self.n_runs)
         _, o, _ = self.forward(y)

@@ -654,15 +654,16 @@ c("exact.gpomdp_variance", EX(beta=0.9, T=5, baseline=0.0), ranges={"baseline": 
 
 c("gpomdp.gpomdp_estimate", lambda: dict(mdp=mdp(), policy=pol(), theta=theta(), beta=0.9, T=5, n_runs=2, rng=0,
                                          mu0=mu0()), dist=("mu0",))
-c("gpomdp.olpomdp", lambda: dict(mdp=mdp(), policy=pol(), alpha=0.1, beta=0.9, n_steps=20, n_runs=2, theta0=theta(),
+# n_runs=3 in the learners: theta0 of shape (n_runs, K, A) is valid, so the "extra axis" value (2, K, A) must not be
+c("gpomdp.olpomdp", lambda: dict(mdp=mdp(), policy=pol(), alpha=0.1, beta=0.9, n_steps=20, n_runs=3, theta0=theta(),
                                  n_evals=2, rng=0, mu0=mu0()), dist=("mu0",))
-c("kimura.kimura", lambda: dict(mdp=mdp(), policy=pol(), alpha=0.1, gamma=0.9, n_steps=20, n_runs=2,
-                                baseline="adaptive", baseline_rate=0.01, theta0=theta(), n_evals=2, rng=0, mu0=mu0()),
-  dist=("mu0",))
+c("kimura.kimura", lambda: dict(mdp=mdp(), policy=pol(), alpha=0.1, gamma=0.9, n_steps=20, n_runs=3,
+                                baseline=0.0, baseline_rate=0.01, theta0=theta(), n_evals=2, rng=0, mu0=mu0()),
+  dist=("mu0",), ranges={"baseline": (None, None, False, False)})   # a number (or "adaptive"): not a choice
 c("kimura.kimura_estimate", lambda: dict(mdp=mdp(), policy=pol(), theta=theta(), gamma=0.9, T=5, baseline=0.0,
                                          n_runs=2, rng=0, mu0=mu0()), dist=("mu0",),
   ranges={"baseline": (None, None, False, False)})
-c("marbach.marbach", lambda: dict(mdp=mdp(), policy=pol(), alpha=0.1, reset_state=0, n_steps=20, n_runs=2,
+c("marbach.marbach", lambda: dict(mdp=mdp(), policy=pol(), alpha=0.1, reset_state=0, n_steps=20, n_runs=3,
                                   lambda_rate=1.0, theta0=theta(), n_evals=2, rng=0), index={"reset_state": 3})
 c("marbach.marbach_estimate", lambda: dict(mdp=mdp(), policy=pol(), theta=theta(), reset_state=0, n_steps=20,
                                            lam=None, n_runs=2, rng=0), index={"reset_state": 3})
@@ -671,7 +672,7 @@ c("marbach.reward_gradient", lambda: dict(mdp=mdp(), policy=pol(), theta=np.stac
 c("marbach.transition_likelihood_ratio", lambda: dict(mdp=mdp(), policy=pol(), theta=np.stack([theta(), theta()]),
                                                    s=np.array([0, 1]), s_next=np.array([1, 0])),
   index={"s": 3, "s_next": 3})
-c("reinforce.reinforce", lambda: dict(mdp=mdp(), policy=pol(), alpha=0.1, reset_state=0, n_steps=20, n_runs=2,
+c("reinforce.reinforce", lambda: dict(mdp=mdp(), policy=pol(), alpha=0.1, reset_state=0, n_steps=20, n_runs=3,
                                       baseline_rate=0.01, fixed_baseline=None, baseline0=0.0, theta0=theta(),
                                       n_evals=2, rng=0), index={"reset_state": 3},
   ranges={"baseline0": (None, None, False, False)})
@@ -692,7 +693,7 @@ c("trajectories.enumerate_trajectories", lambda: dict(mdp=mdp(), policy=pol(), t
 # --- course_lib.policies -----------------------------------------------------------------------
 
 c("policies.SoftmaxPolicy", lambda: dict(features=np.eye(3), n_actions=2, obs_of=np.array([0, 1, 2])),
-  index={"obs_of": 3}, low={"n_actions": 1})
+  index={"obs_of": 3}, low={"n_actions": 1}, free=("features",))   # (n_obs, K): any K is valid
 c("SoftmaxPolicy.zeros", lambda: dict(n_runs=2), obj=pol)
 c("SoftmaxPolicy.logits", lambda: dict(theta=theta(), obs=1), obj=pol, index={"obs": 3})
 c("SoftmaxPolicy.probs", lambda: dict(theta=theta(), obs=1), obj=pol, index={"obs": 3})
@@ -945,6 +946,7 @@ ALLOW = {
     # plain records (dataclasses) built by library code from checked values, not by readers
     "records.Record": "plain record",
     "mdp.MDPSolution": "plain record",
+    "results.LearningResult": "plain record built by Recorder.result from checked values",
     "pegasus.Scenarios": "plain record",
     "pegasus.SearchResult": "plain record",
     "table.Cell": "plain record",
@@ -1009,8 +1011,6 @@ def recorder():
 
 
 THETAS = lambda: np.stack([theta(), theta()])  # noqa: E731
-c("results.LearningResult", lambda: dict(steps=np.array([0, 5]), eta=np.zeros((2, 2)), theta=THETAS(), extra={}),
-  kinds={"extra": "skip"})
 c("results.Recorder", lambda: dict(mdp=mdp(), policy=pol(), n_steps=10, n_evals=2, learner="test",
                                    cause="reduce the step size alpha"), kinds={"learner": "skip", "cause": "skip"})
 c("results.Recorder.check", lambda: dict(t=0, theta=THETAS()), obj=recorder, low={"t": 0})
@@ -1019,8 +1019,9 @@ c("results.Recorder.result", lambda: dict(theta=THETAS()), obj=recorder)
 c("results.eval_eta", lambda: dict(mdp=mdp(), policy=pol(), theta=THETAS()))
 c("simulation.fixed_policy_simulator", lambda: dict(mdp=mdp(), policy=pol(), theta=theta(), n_runs=2, rng=0,
                                                     mu0=mu0()), dist=("mu0",))
-c("SoftmaxPolicy.check_theta", lambda: dict(theta=theta(), name="theta"), obj=pol, kinds={"name": "skip"})
-c("SoftmaxPolicy.batch_theta", lambda: dict(theta0=theta(), n_runs=2), obj=pol)
+# (K, A) and (R, K, A) are both valid: start from (R, K, A), and n_runs=3, so that "extra axis" is invalid
+c("SoftmaxPolicy.check_theta", lambda: dict(theta=THETAS(), name="theta"), obj=pol, kinds={"name": "skip"})
+c("SoftmaxPolicy.batch_theta", lambda: dict(theta0=theta(), n_runs=3), obj=pol)
 c("ppo.PPOConfig", lambda: dict(n_iters=1, method="ppo", alpha=0.5, r0=0.3, n_envs=2, max_steps=4, n_hidden=4, lr=3e-3,
                                 epochs=1, minibatch=4, gamma=0.99, lam=0.95, clip=0.2, metric_std=0.3, log_std=0.0,
                                 min_log_std=-1.0),

@@ -64,8 +64,8 @@ def test_held_random_family_matches_its_two_limits():
     assert abs(held.mean() - mix) < 4 * se
 
 
-@pytest.mark.parametrize("kw, msg", [({"holds": (0,)}, "hold must be"), ({"holds": (1,), "n_actions": (4,)},
-                                                                           "n_actions must hold 2 or 3")])
+@pytest.mark.parametrize("kw, msg", [({"holds": (0,)}, r"holds\[0\] must be"),
+                                     ({"holds": (1,), "n_actions": (4,)}, "n_actions must hold 2 or 3")])
 def test_held_random_bad_input(kw, msg):
     with pytest.raises(ValueError, match=msg):
         mc.held_random_lengths(**kw)

@@ -181,8 +181,13 @@ def test_setting_seed_is_the_grid_s_seed_and_initial_network_its_start():
         args = {"seed": 0, "alpha": 1e-4, "beta": 0.99, **kw}
         with pytest.raises(ValueError, match=match):
             uris.setting_seed(args.pop("seed"), args.pop("alpha"), args.pop("beta"), **args)
+    # a Generator is accepted (the rng rule): the start of npga_uris given a Generator in the same state
+    _, net = uris.npga_uris(2, 1, alpha=0.0, beta=0.9, rng=np.random.default_rng(4))
+    start = uris.initial_network(2, np.random.default_rng(4))
+    for k in net.params:
+        np.testing.assert_array_equal(net.params[k], start.params[k])
     with pytest.raises(TypeError, match="rng"):
-        uris.initial_network(2, np.random.default_rng(0))
+        uris.initial_network(2, 1.5)
 
 
 @pytest.mark.parametrize("kw, match", [

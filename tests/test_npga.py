@@ -161,7 +161,33 @@ def test_check_finite_catches_magnitude():
         net.check_finite(5)
 
 
-def test_sample_from_uniforms_is_the_shared_draw():
+def test_the_old_draw_alias_is_gone_and_act_is_forward_sample_score():
     from course_lib import npga
     from course_lib.sampling import categorical_from_uniforms
-    assert npga.sample_from_uniforms is categorical_from_uniforms
+    assert not hasattr(npga, "sample_from_uniforms")              # one draw: sampling.categorical_from_uniforms
+    net = SoftmaxNetwork(3, 4, 3, n_runs=5, rng=2)
+    y = np.random.default_rng(3).standard_normal((5, 3))
+    h, _, p = net.forward(y)
+    u0 = net.sample(p, np.random.default_rng(7))
+    g0 = net.grad_log_prob(y, h, p, u0)
+    u1, g1 = net.act(y, np.random.default_rng(7))
+    np.testing.assert_array_equal(u0, u1)
+    for k in g0:
+        np.testing.assert_array_equal(g0[k], g1[k])
+    w = np.random.default_rng(8).random(5)
+    np.testing.assert_array_equal(net.act(y, uniforms=w, score=False)[0], categorical_from_uniforms(p, w))
+    with pytest.raises(ValueError, match="uniforms"):
+        net.act(y, uniforms=np.full(5, 1.0))
+
+
+def test_probabilities_must_be_distributions():
+    net = SoftmaxNetwork(2, 3, 3, n_runs=2, rng=0)
+    y = np.array([[0.1, 0.2], [0.3, -0.1]])
+    h, _, p = net.forward(y)
+    for bad in (2 * p, p - np.array([1.0, 0.0, -1.0]), np.where(p > 0, np.nan, p)):
+        with pytest.raises(ValueError, match="probs"):
+            net.sample(bad, 0)                                    # was: a draw from garbage
+        with pytest.raises(ValueError, match="probs"):
+            net.grad_log_prob(y, h, bad, np.array([0, 1]))       # was: a garbage score
+    with pytest.raises(ValueError, match="h"):
+        net.grad_log_prob(y, np.full_like(h, np.inf), p, np.array([0, 1]))

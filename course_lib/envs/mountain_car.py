@@ -153,8 +153,11 @@ class MountainCar(gym.Env):
         self._ended = False
 
     def reset(self, *, seed=None, options=None):
-        """Start an episode; ``options={"state": (p, v)}`` fixes the start.  Returns ``(obs, info)``."""
-        super().reset(seed=seed)
+        """Start an episode; ``options={"state": (p, v)}`` fixes the start.  Returns ``(obs, info)``.
+
+        ``seed`` is None or an integer >= 0 (Gymnasium's rule, checked here so the message names it).
+        """
+        super().reset(seed=None if seed is None else check_int("seed", seed, low=0))
         state = _state_option(options)
         if state is not None:
             p, v = _check_states(np.reshape(check_array("state", state, (2,)), (1, 2)), 1)[0]
@@ -290,7 +293,7 @@ class MountainCarBatch(BatchEnv):
         older spelling of ``options={"state": ...}``, kept for callers not yet moved.
         """
         if seed is not None:
-            self.rng = as_generator(seed)
+            self.rng = as_generator(seed, name="seed")
         given = _state_option(options)
         if state is not None and given is not None:
             raise ValueError("give the start states once: options={'state': ...} or state=, not both")

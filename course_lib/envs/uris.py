@@ -169,7 +169,7 @@ class URISBatch(BatchEnv):
     def reset(self, *, seed=None, options: dict | None = None):
         """Start every vehicle's episode: ``(obs (n_envs, 4), {})``; a ``seed`` replaces the generator."""
         if seed is not None:
-            self.rng = as_generator(seed)
+            self.rng = as_generator(seed, name="seed")
         g, n = self.rng, self.num_envs
         if self.variant == "fixed":
             corner = g.integers(4, size=n)
@@ -250,7 +250,8 @@ class URISTargetFollowing(gym.Env):
         self.action_space = spaces.Discrete(4)
 
     def reset(self, *, seed=None, options: dict | None = None):
-        super().reset(seed=seed)
+        """Start an episode: ``(obs (4,), {})``; ``seed`` is None or an integer >= 0 (Gymnasium's rule)."""
+        super().reset(seed=None if seed is None else check_int("seed", seed, low=0))
         obs, _ = self._batch.reset(seed=self.np_random)
         return np.clip(obs[0], self.observation_space.low, self.observation_space.high), {}
 

@@ -149,7 +149,7 @@ def episode_numba(net, z: dict, batch, uniforms, *, alpha: float, beta: float, o
     The arguments are checked by :func:`~course_lib.experiments.uris.check_episode_args`; the
     batch's state (pose, velocities, ``previous``, ``t``) advances by one whole episode.
     """
-    from .uris import check_episode_args
+    from .uris import check_episode_args, check_weights
 
     net, z, batch, uniforms, alpha, beta, offset = check_episode_args(net, z, batch, uniforms, alpha, beta,
                                                                       offset)
@@ -162,4 +162,5 @@ def episode_numba(net, z: dict, batch, uniforms, *, alpha: float, beta: float, o
                    batch.target, prev, uniforms, batch.forces, dyn, alpha, beta, offset, batch.substeps, total)
     batch.previous = (prev[:, 0].copy(), prev[:, 1].copy())
     batch.t += EPISODE_STEPS
+    check_weights(net, EPISODE_STEPS)
     return total

@@ -116,7 +116,7 @@ def held_random_lengths(holds, n_actions=(3, 2), n_episodes: int = 10_000, rng=N
     dict
         ``{(n_actions, hold): lengths}``, each of shape (n_episodes,).
     """
-    holds = [check_int("hold", k) for k in _sequence("holds", holds)]
+    holds = [check_int(f"holds[{i}]", k) for i, k in enumerate(_sequence("holds", holds))]
     n_actions = _sequence("n_actions", n_actions)
     if any(isinstance(m, bool) or m not in (2, 3) for m in n_actions):
         raise ValueError(f"n_actions must hold 2 or 3 (actions -1, +1 or -1, 0, +1); got {n_actions}")
@@ -309,16 +309,13 @@ def npga(n_runs: int, n_phases: int, *, alpha: float = 3e-4, beta: float = 0.998
         eval_net.params = {k: np.repeat(w, n_eval, axis=0) for k, w in net.params.items()}
 
         def choose(pp, vv, alive):
-            return eval_net.sample(eval_net.forward(_scaled(pp, vv))[2], g_eval)
+            return eval_net.act(_scaled(pp, vv), g_eval, score=False)[0]
         return policy_lengths(choose, R * n_eval, g_eval, (-1.0, 1.0)).reshape(R, n_eval).mean(axis=1)
 
     out = [evaluate()]
     for phase in range(n_phases):
         for _ in range(phase_steps):
-            y = _scaled(obs[:, 0], obs[:, 1])
-            h, _, probs = net.forward(y)
-            a = net.sample(probs, g)
-            grad = net.grad_log_prob(y, h, probs, a)
+            a, grad = net.act(_scaled(obs[:, 0], obs[:, 1]), g)            # forward, draw, score
             obs, r, *_ = cars.step(a)                                         # restarts ended episodes
             z = net.olpomdp_step(z, grad, r, alpha=alpha, beta=beta)
         net.check_finite((phase + 1) * phase_steps)

@@ -48,17 +48,19 @@ from ..envs.episode import NOT_RESET
 from ..envs.uris import DT, EPISODE_STEPS, VARIANTS, URISBatch
 from ..npga import NAMES, SoftmaxNetwork
 from ..rng import as_generator, spawn, spawn_seeds
-from ..sampling import categorical_from_uniforms
 
 __all__ = ["ALPHAS", "BETAS", "BIN", "KERNELS", "npga_uris", "episode_numpy", "check_episode_args", "grid",
            "setting_seed", "initial_network", "run_controller", "turn_drive_brake", "policy_statistics",
-           "near_target_setup", "bin_returns"]
+           "near_target_setup", "bin_returns", "check_weights", "DIVERGED"]
 
 ALPHAS = (1e-6, 1e-5, 1e-4)
 BETAS = (0.97, 0.99, 0.999)
 BIN = 50
 """Episodes per bin in Figures 6.3-6.5."""
 KERNELS = ("numba", "numpy")
+DIVERGED = ("reduce the step size alpha, the reward offset |offset| or the inputs' size (npga_uris's start "
+            "geometry half): (5.7) steps by alpha * (r + offset) * z")
+"""The cause a diverged URIS episode names."""
 SHAPE = (4, 3, 4)
 """The thesis's network: 4 inputs, 3 tanh units, 4 actions (section 6.1.3)."""
 
@@ -157,22 +159,30 @@ def episode_numpy(net: SoftmaxNetwork, z: dict, batch: URISBatch, uniforms, *, a
     obs = batch.observation()                                               # step 1
     total = np.zeros(batch.num_envs)                                        # step 1: G <- 0
     for t in range(EPISODE_STEPS):                                          # step 2
-        h, _, probs = net.forward(obs)                                      # step 2.1 (5.3)
-        u = categorical_from_uniforms(probs, uniforms[t])                   # step 2.2
-        grad = net.grad_log_prob(obs, h, probs, u)                          # step 2.3 (5.4)-(5.6)
+        # step 2.1 forward pass (5.3); # step 2.2 inverse-CDF draw; # step 2.3 score (5.4)-(5.6)
+        u, grad = net.act(obs, uniforms=uniforms[t])
         obs, r, _, _, _ = batch.step(u)                                     # step 2.4
-        new_z = _olpomdp_step(net, z, grad, r + offset, alpha, beta)        # step 2.5 (5.2), (5.7)
+        new_z = net.olpomdp_step(z, grad, r + offset, alpha=alpha, beta=beta)   # step 2.5 (5.2), (5.7)
         for k in z:                                                         # step 2.5: z updated in place
             z[k][...] = new_z[k]
         total += r                                                          # step 2.6
+    check_weights(net, EPISODE_STEPS)
     return total                                                            # step 3
 
 
-def _olpomdp_step(net, z, grad, reward, alpha, beta):
-    """(5.2) and (5.7) through the network's own method; ``alpha = 0`` is the trace alone."""
-    if alpha > 0:
-        return net.olpomdp_step(z, grad, reward, alpha=alpha, beta=beta)
-    return {k: beta * z[k] + grad[k] for k in NAMES}                        # (5.2); (5.7) adds 0
+def check_weights(net: SoftmaxNetwork, step: int, *, cause: str = DIVERGED) -> None:
+    """Stop with ``FloatingPointError`` if a run's weights are NaN/inf or beyond 1e12 in magnitude.
+
+    :func:`~course_lib._checks.check_finite_state` on ``net``'s weights (R, 31) after ``step``
+    learning steps; the message ends with ``cause`` (default :data:`DIVERGED`: the step size
+    ``alpha``, the reward ``offset`` and the inputs all scale the update (5.7)).  Both episode kernels call it
+    once per episode, so a step size like 1e300 stops them rather than returning NaN weights.
+    """
+    if not isinstance(net, SoftmaxNetwork):
+        raise ArgumentTypeError(f"net must be a SoftmaxNetwork; got {type(net).__name__}")
+    step = check_int("step", step, low=0)
+    flat = np.concatenate([v.reshape(net.n_runs, -1) for v in net.params.values()], axis=1)
+    check_finite_state(flat, step=step, learner="NPGA", cause=cause)
 
 
 def _episode(kernel: str):
@@ -196,17 +206,17 @@ def _initial(n_runs: int, init_scale: float, init_seed) -> SoftmaxNetwork:
     return net
 
 
-def initial_network(n_runs: int, rng, *, init_scale: float = 0.1) -> SoftmaxNetwork:
+def initial_network(n_runs: int, rng=None, *, init_scale: float = 0.1) -> SoftmaxNetwork:
     """The ``n_runs`` networks that ``npga_uris(n_runs, ..., init_scale=init_scale, rng=rng)`` starts from.
 
-    ``rng`` is an ``int`` or a ``SeedSequence`` (e.g. :func:`setting_seed`); the weights come
-    from the first of the three streams that :func:`npga_uris` spawns from it.
+    ``rng`` (None, int, SeedSequence or Generator, e.g. :func:`setting_seed`) is split as
+    :func:`npga_uris` splits it (:func:`course_lib.rng.spawn_seeds`, three streams); the weights
+    come from the first.  An int or a SeedSequence reproduces a run's start exactly.  A Generator
+    is spawned from (its seed sequence advances), so the networks are those of ``npga_uris`` given
+    that Generator *in the same state* -- a later call with the same Generator gives others.
     """
     n_runs = check_int("n_runs", n_runs)
     init_scale = check_real("init_scale", init_scale, low=0.0)
-    if not isinstance(rng, (int, np.integer, np.random.SeedSequence)) or isinstance(rng, bool):
-        raise TypeError(f"rng must be an int or a SeedSequence (a reproducible seed); "
-                        f"got {type(rng).__name__}")
     return _initial(n_runs, init_scale, spawn_seeds(rng, 3)[0])
 
 
@@ -268,7 +278,7 @@ def npga_uris(n_runs: int, n_episodes: int, *, alpha: float, beta: float, varian
         batch.reset()
         out[:, ep] = episode(net, z, batch, g_act.random((EPISODE_STEPS, R)), alpha=alpha, beta=beta,
                               offset=offset)
-        net.check_finite((ep + 1) * EPISODE_STEPS)
+        check_weights(net, (ep + 1) * EPISODE_STEPS)
         if progress is not None:
             progress.update(1)
     return out, net

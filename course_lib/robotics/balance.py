@@ -118,13 +118,17 @@ def balance_actor_critic(n_episodes: int, *, n_runs: int = 1, max_steps: int = 2
                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Train ``n_runs`` balancing controllers; returns (steps balanced per episode (R, n_episodes), theta, v).
 
-    ``sigma > 0`` (exploration), step sizes ``alpha_p, alpha_v >= 0``, ``gamma`` and ``lam`` in
+    ``sigma > 0`` (exploration; ``sigma ** 2`` finite), step sizes ``alpha_p, alpha_v >= 0``, ``gamma`` and ``lam`` in
     [0, 1], ``beta`` in [0, 1); the weights start at 0.  Raises ``FloatingPointError`` if the
     weights become NaN/inf or exceed 1e12 in magnitude (the step sizes are too large).
     """
     n_episodes, n_runs = check_int("n_episodes", n_episodes), check_int("n_runs", n_runs)
     max_steps = check_int("max_steps", max_steps)
     sigma = check_real("sigma", sigma, low=0.0, low_open=True)
+    try:
+        var = sigma ** 2
+    except OverflowError:
+        raise ValueError(f"sigma must be small enough that sigma ** 2 is finite; got {sigma!r}") from None
     alpha_p, alpha_v = check_real("alpha_p", alpha_p, low=0.0), check_real("alpha_v", alpha_v, low=0.0)
     gamma = check_real("gamma", gamma, low=0.0, high=1.0)
     beta = check_real("beta", beta, low=0.0, high=1.0, high_open=True)
@@ -147,7 +151,7 @@ def balance_actor_critic(n_episodes: int, *, n_runs: int = 1, max_steps: int = 2
             s2, r, fell = body._step(s, u)
             v2 = np.where(fell, 0.0, (v * _rbf(s2)).sum(1))
             delta = r + gamma * v2 - (v * f).sum(1)                              # (3.26)
-            D = beta * D + ((u - mu) / sigma ** 2)[:, None] * f                  # (3.27)-(3.28)
+            D = beta * D + ((u - mu) / var)[:, None] * f                  # (3.27)-(3.28)
             E = gamma * lam * E + f
             a = alive[:, None]
             theta = theta + a * alpha_p * delta[:, None] * D                     # (3.29)-(3.30)

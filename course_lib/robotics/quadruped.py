@@ -72,13 +72,15 @@ def finite_difference_pg(objective, theta0, *, n_iters: int, epsilon=0.1, n_poli
                          n_runs: int = 1, rng=None) -> np.ndarray:
     """Kohl & Stone's method, ``n_runs`` at once; returns theta per iteration, shape (n_iters + 1, R, P).
 
-    ``objective`` has ``measure(theta (R, n, P), rng) -> scores (R, n)``; ``theta0`` (P,);
+    ``objective`` has ``measure(theta (R, n, P), rng) -> scores (R, n)``; ``theta0`` (P,), with
+    ``P = objective.n_params`` where the objective says (as :class:`GaitSpeed` does);
     ``epsilon`` > 0 a scalar or (P,); ``n_policies >= 1`` trials per iteration; ``eta > 0``.
     """
     if not callable(getattr(objective, "measure", None)):
         raise TypeError(f"objective must have a measure(theta, rng) method (e.g. GaitSpeed); "
                         f"got {type(objective).__name__}")
-    theta0 = check_array("theta0", theta0, (None,))
+    n_params = getattr(objective, "n_params", None)
+    theta0 = check_array("theta0", theta0, (n_params if isinstance(n_params, int) else None,))
     n_iters, n_policies = check_int("n_iters", n_iters, low=0), check_int("n_policies", n_policies)
     n_runs = check_int("n_runs", n_runs)
     eta = check_real("eta", eta, low=0.0, low_open=True)
