@@ -211,3 +211,23 @@ def test_learners_refuse_a_bad_start_distribution():
             olpomdp(MDP, FULL, alpha=0.1, beta=0.5, n_steps=5, mu0=mu0)
         with pytest.raises(ValueError, match="mu0"):
             gpomdp_estimate(MDP, FULL, THETA, beta=0.5, T=5, mu0=mu0)
+
+
+def test_baselines_beyond_the_divergence_limit_are_named():
+    with pytest.raises(ValueError, match="baseline0 must satisfy"):
+        reinforce(MDP, FULL, alpha=0.1, reset_state=0, n_steps=5, baseline0=1e300)
+    with pytest.raises(ValueError, match="baseline must satisfy"):
+        kimura(MDP, FULL, alpha=0.1, gamma=0.9, n_steps=5, baseline=-1e300)
+    with pytest.raises(ValueError, match="baseline must satisfy"):
+        exact.gpomdp_variance(MDP, FULL, FULL.zeros(), beta=0.9, T=5, baseline=1e300)
+
+
+def test_recorder_names_a_bad_theta():
+    from course_lib.pg.results import Recorder
+    rec = Recorder(MDP, FULL, 10, 2, "test")
+    with pytest.raises(ValueError, match=r"theta must have shape \(any, 4, 2\)"):
+        rec.record(0, np.zeros((4, 2)))
+    with pytest.raises(TypeError, match="theta must be a real array"):
+        rec.check(0, np.full((1, 4, 2), "a"))
+    with pytest.raises(ValueError, match="theta must be finite"):
+        rec.result(np.full((1, 4, 2), np.nan))

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._checks import ArgumentTypeError, check_index, check_int, check_real
+from .._checks import DIVERGENCE_LIMIT, ArgumentTypeError, check_index, check_int, check_real
 from ..mdp import FiniteMDP
 from ..policies import SoftmaxPolicy
 
@@ -303,7 +303,7 @@ def gpomdp_variance(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, beta: float, T
     check_model(mdp, policy)
     beta = _check_beta(beta)
     T = check_int("T", T)
-    baseline = check_real("baseline", baseline)
+    baseline = check_real("baseline", baseline, low=-DIVERGENCE_LIMIT, high=DIVERGENCE_LIMIT)   # b**2 finite
     pi = policy.state_matrix(theta)
     S_, A_ = pi.shape
     e = (policy.state_grad(theta) / pi[:, :, None, None]).reshape(S_, A_, -1)   # (S, A, K*A)

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._checks import check_int, check_real
+from .._checks import DIVERGENCE_LIMIT, check_int, check_real
 from ..rng import as_generator
 from . import exact
 from .results import LearningResult, Recorder
@@ -41,7 +41,7 @@ def _baseline(baseline, baseline_rate):
         if baseline != "adaptive":
             raise ValueError(f"baseline must be a number or 'adaptive'; got {baseline!r}")
         return None, check_real("baseline_rate", baseline_rate, low=0.0, high=1.0, low_open=True, high_open=True)
-    return check_real("baseline", baseline), None
+    return check_real("baseline", baseline, low=-DIVERGENCE_LIMIT, high=DIVERGENCE_LIMIT), None
 
 
 def kimura_estimate(mdp, policy, theta, *, gamma: float, T: int, baseline: float = 0.0, n_runs: int = 1,
@@ -78,7 +78,7 @@ def kimura(mdp, policy, *, alpha: float, gamma: float, n_steps: int, n_runs: int
     gamma : float, 0 <= gamma < 1
         The trace's discount factor of (3.7).
     baseline : float or "adaptive"
-        Constant :math:`b`, or :math:`\\bar r` of eq. (3.4) with rate ``baseline_rate``.
+        Constant :math:`b` (of magnitude <= 1e12, beyond which any run diverges), or :math:`\\bar r` of eq. (3.4) with rate ``baseline_rate``.
 
     Notes
     -----

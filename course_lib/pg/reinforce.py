@@ -63,7 +63,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._checks import check_choice, check_index, check_int, check_real
+from .._checks import DIVERGENCE_LIMIT, check_choice, check_index, check_int, check_real
 from ..rng import as_generator
 from . import exact
 from .results import LearningResult, Recorder
@@ -158,8 +158,8 @@ def reinforce(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_ru
     i_star = check_index("reset_state", reset_state, mdp.n_states)
     n_steps, n_runs = check_int("n_steps", n_steps), check_int("n_runs", n_runs)
     if fixed_baseline is not None:
-        fixed_baseline = check_real("fixed_baseline", fixed_baseline)
-    baseline0 = check_real("baseline0", baseline0)
+        fixed_baseline = check_real("fixed_baseline", fixed_baseline, low=-DIVERGENCE_LIMIT, high=DIVERGENCE_LIMIT)
+    baseline0 = check_real("baseline0", baseline0, low=-DIVERGENCE_LIMIT, high=DIVERGENCE_LIMIT)
     if fixed_baseline is not None and baseline0 != 0.0:
         raise ValueError("baseline0 is the start of the adaptive baseline; it cannot be combined with "
                          f"fixed_baseline (got baseline0={baseline0!r}, fixed_baseline={fixed_baseline!r})")

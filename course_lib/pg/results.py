@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._checks import check_finite_state, check_int
+from .._checks import check_array, check_finite_state, check_int
 from . import exact
 
 __all__ = ["LearningResult", "Recorder", "eval_eta"]
@@ -19,7 +19,7 @@ __all__ = ["LearningResult", "Recorder", "eval_eta"]
 
 @dataclass
 class LearningResult:
-    """What every on-line learner returns.
+    """What every on-line learner returns (a plain record, built by :meth:`Recorder.result`).
 
     Attributes
     ----------
@@ -69,10 +69,20 @@ class Recorder:
         self.steps = np.unique(np.linspace(0, n_steps, check_int("n_evals", n_evals, low=2)).astype(int))
         self._due, self._eta = set(self.steps.tolist()), []
 
+    def _theta(self, theta, *, finite: bool) -> np.ndarray:
+        """``theta`` as a real array (R, K, A); the learners' own float arrays pass at the cost of one test."""
+        if (isinstance(theta, np.ndarray) and theta.dtype.kind == "f" and theta.ndim == 3
+                and theta.shape[1:] == self.policy.shape and not finite):
+            return theta
+        return check_array("theta", theta, (None, *self.policy.shape), finite=finite)
+
     def check(self, t: int, theta) -> None:
-        """Raise ``FloatingPointError`` if ``theta`` (R, K, A) is NaN/inf or beyond 1e12 in magnitude at step ``t``."""
+        """Raise ``FloatingPointError`` if ``theta`` (R, K, A) is NaN/inf or beyond 1e12 in magnitude at step ``t``.
+
+        A ``theta`` of the wrong kind or shape raises ``ValueError`` / ``TypeError`` naming it.
+        """
         t = check_int("t", t, low=0)
-        check_finite_state(theta, step=t, learner=self.learner, cause=self.cause)
+        check_finite_state(self._theta(theta, finite=False), step=t, learner=self.learner, cause=self.cause)
 
     def record(self, t: int, theta) -> None:
         """Check ``theta`` (R, K, A) at step ``t`` (:meth:`check`); at a checkpoint, store its exact :math:`\\eta`."""
@@ -81,8 +91,8 @@ class Recorder:
             self._eta.append(eval_eta(self.mdp, self.policy, theta))
 
     def result(self, theta, **extra) -> LearningResult:
-        """The :class:`LearningResult` of the recorded checkpoints, final ``theta`` and ``extra`` state."""
-        return LearningResult(self.steps, np.array(self._eta).T, theta, extra)
+        """The :class:`LearningResult` of the recorded checkpoints, final ``theta`` (R, K, A) and ``extra`` state."""
+        return LearningResult(self.steps, np.array(self._eta).T, self._theta(theta, finite=True), extra)
 
 
 def eval_eta(mdp, policy, theta) -> np.ndarray:

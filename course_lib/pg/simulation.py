@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..envs.batched import TabularBatchEnv
+from .._checks import check_int
 from ..rng import as_generator
 from . import exact
 
@@ -42,6 +43,7 @@ def fixed_policy_simulator(mdp, policy, theta, n_runs: int, rng=None, mu0="stati
         ``theta`` broadcast over the runs (read-only).
     """
     exact.check_model(mdp, policy)
+    n_runs = check_int("n_runs", n_runs)
     theta = policy.check_theta(theta)
     if theta.ndim != 2:
         raise ValueError(f"theta must have shape (K, A) = {policy.shape}; got shape {theta.shape}")

@@ -33,10 +33,11 @@ array           shape               meaning
 """
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
+
+from .._checks import check_array, check_distribution, check_int
 
 from ..mdp import FiniteMDP
 from ..policies import SoftmaxPolicy
@@ -75,8 +76,11 @@ class Trajectories:
         return self.prob.size
 
     def expect(self, f) -> np.ndarray:
-        r""":math:`E[f(\tau)] = \sum_\tau p(\tau) f(\tau)` for per-trajectory values ``f`` of shape (N, ...)."""
-        f = np.asarray(f)
+        r""":math:`E[f(\tau)] = \sum_\tau p(\tau) f(\tau)` for per-trajectory values ``f`` of shape (N, ...).
+
+        ``f`` must be real and finite; the result has shape ``f.shape[1:]``.
+        """
+        f = check_array("f", f)
         if f.shape[:1] != self.prob.shape:
             raise ValueError(f"f must have one entry per trajectory, shape ({self.prob.size}, ...); "
                              f"got {f.shape}")
@@ -132,19 +136,9 @@ def enumerate_trajectories(mdp: FiniteMDP, policy: SoftmaxPolicy, theta, mu0, ho
     S, A = mdp.n_states, mdp.n_actions
     if policy.obs_of.size != S or policy.n_actions != A:
         raise ValueError(f"policy is for S={policy.obs_of.size}, A={policy.n_actions}; the MDP has S={S}, A={A}")
-    theta = np.asarray(theta)
-    if np.iscomplexobj(theta) or theta.shape != policy.shape:
-        raise ValueError(f"theta must be a real array of shape {policy.shape}; got {theta.dtype} {theta.shape}")
-    theta = theta.astype(float)
-    if not np.isfinite(theta).all():
-        raise ValueError("theta must be finite")
-    mu0 = np.asarray(mu0, dtype=float)
-    if mu0.shape != (S,) or (mu0 < 0).any() or abs(mu0.sum() - 1.0) > 1e-12:
-        raise ValueError(f"mu0 must be a distribution over the {S} states (shape ({S},), non-negative, "
-                         f"summing to 1); got {mu0.tolist()}")
-    for name, n in (("horizon", horizon), ("max_trajectories", max_trajectories)):
-        if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
-            raise ValueError(f"{name} must be a positive integer; got {n!r}")
+    theta = check_array("theta", theta, policy.shape)
+    mu0 = check_distribution("mu0", mu0, (S,), atol=1e-12)
+    horizon, max_trajectories = check_int("horizon", horizon), check_int("max_trajectories", max_trajectories)
 
     pi = policy.state_matrix(theta)                                   # (S, A)
     # e(s, a) for every state and action, (S, A, K, A)
