@@ -312,7 +312,7 @@ class MountainCarBatch(BatchEnv):
         self._require_reset(self.p is not None)
         if self.kernel == "numba":
             return self._step_compiled(actions)
-        actions = check_batch_actions(actions, self.num_envs, len(self.thrusts))
+        actions = self._actions(actions)
         if not self.autoreset:
             return self._step_held(actions)
         self.p, self.v, terminated = _step(self.p, self.v, self.thrusts[actions])
@@ -326,6 +326,14 @@ class MountainCarBatch(BatchEnv):
             self.p[done], self.v[done] = mountain_car_starts(int(done.sum()), self.rng)
             self.t[done] = 0
         return np.stack([self.p, self.v], axis=1), reward, terminated, truncated, info
+
+    def _actions(self, actions) -> np.ndarray:
+        """``actions`` checked (:func:`check_batch_actions`), with a fast path for a right integer array."""
+        a = actions
+        if (isinstance(a, np.ndarray) and a.dtype.kind in "iu" and a.shape == (self.num_envs,)
+                and 0 <= a.min() and a.max() < len(self.thrusts)):
+            return a
+        return check_batch_actions(a, self.num_envs, len(self.thrusts))
 
     def _step_held(self, actions):
         """The ``autoreset=False`` step: ended copies hold still."""
