@@ -23,6 +23,10 @@ and reads three methods as three classical ways of handling it:
 
 :class:`BanditToy` is the two-parameter problem on which the chapter draws all of them
 (chapter 12; tests in ``tests/test_social.py``).
+
+The direction functions and :func:`interior_step` check their arguments unless called with
+``check=False``: :func:`ascend` and PPO's TNB (:func:`tnb_direction`) pass it in their inner
+loops, whose vectors are finite and of one length by construction.
 """
 from __future__ import annotations
 
@@ -31,8 +35,8 @@ import numbers
 import numpy as np
 from scipy.optimize import linprog
 
-from ._checks import (ArgumentTypeError, check_array, check_bool, check_choice, check_finite_state, check_int,
-                      check_real)
+from ._checks import (DIVERGENCE_LIMIT, ArgumentTypeError, check_array, check_bool, check_choice,
+                      check_finite_state, check_int, check_real)
 from .diversity import tv_distance
 from .sampling import softmax
 
@@ -41,18 +45,20 @@ __all__ = ["wsr_direction", "penalty_direction", "tnb_direction", "feasible_dire
 
 
 def _grads(grad_f, grad_g):
+    """The two gradients as finite vectors of one length, or an error naming them."""
     u, v = check_array("grad_f", grad_f), check_array("grad_g", grad_g)
     if u.ndim != 1 or u.shape != v.shape or u.size == 0:
-        raise ValueError(f"grad_f and grad_g must be vectors of the same length; got shapes {u.shape} and {v.shape}")
+        raise ValueError(f"grad_f and grad_g must be vectors of the same length; got shapes {u.shape} and "
+                         f"{v.shape}")
     return u, v
 
 
 def _check_alpha(alpha):
-    alpha = check_real("alpha", alpha, low=0, high=1, low_open=True)
-    return (1.0 - alpha) / alpha
+    """WSR's weight ``alpha`` in (0, 1]."""
+    return check_real("alpha", alpha, low=0, high=1, low_open=True)
 
 
-def wsr_direction(grad_f, grad_g, alpha: float) -> np.ndarray:
+def wsr_direction(grad_f, grad_g, alpha: float, *, check: bool = True) -> np.ndarray:
     r"""WSR's update direction :math:`\nabla f + \frac{1-\alpha}{\alpha}\nabla g` (the approximation of (16)).
 
     Notes
@@ -60,20 +66,24 @@ def wsr_direction(grad_f, grad_g, alpha: float) -> np.ndarray:
     Implements Algorithm ``ch12-alg-wsr`` (chapter 12): step *k* of the box is the code
     marked ``# step k``.  The penalty method proper is :func:`penalty_direction`.
     """
-    u, v = _grads(grad_f, grad_g)
-    c = _check_alpha(alpha)                          # step 1
+    if check:
+        grad_f, grad_g = _grads(grad_f, grad_g)
+        alpha = _check_alpha(alpha)
+    u, v = grad_f, grad_g
+    c = (1.0 - alpha) / alpha                        # step 1
     p = u + c * v                                    # step 2
     return p                                         # step 3: ascend steps along p
 
 
-def penalty_direction(grad_f, grad_g, g_value: float, alpha: float) -> np.ndarray:
+def penalty_direction(grad_f, grad_g, g_value: float, alpha: float, *, check: bool = True) -> np.ndarray:
     r"""Gradient of the penalty objective (16), :math:`f + \frac{1-\alpha}{\alpha}\min\{g, 0\}`."""
-    u, v = _grads(grad_f, grad_g)
-    g_value = check_real("g_value", g_value)
-    return u + _check_alpha(alpha) * v * (g_value < 0)
+    if check:
+        grad_f, grad_g = _grads(grad_f, grad_g)
+        g_value, alpha = check_real("g_value", g_value), _check_alpha(alpha)
+    return grad_f + (1.0 - alpha) / alpha * grad_g * (g_value < 0)
 
 
-def tnb_direction(grad_f, grad_g, *, as_printed: bool = False) -> np.ndarray:
+def tnb_direction(grad_f, grad_g, *, as_printed: bool = False, check: bool = True) -> np.ndarray:
     r"""The bisector rule (23).
 
     ``as_printed=True`` follows the talk: for :math:`\cos(\nabla f, \nabla g) \le 0` it returns
@@ -84,13 +94,16 @@ def tnb_direction(grad_f, grad_g, *, as_printed: bool = False) -> np.ndarray:
     proper, for which both inner products equal :math:`|\cdot||\nabla f|(1 + \cos) > 0` unless the
     gradients are exactly opposite.
 
+    ``check=False`` skips the argument checks (PPO's minibatch loop, whose gradients are
+    finite vectors of one length by construction).
+
     Notes
     -----
     Implements Algorithm ``ch12-alg-tnb`` (chapter 12): step *k* of the box is the code
     marked ``# step k``.
     """
-    u, v = _grads(grad_f, grad_g)                    # step 1
-    as_printed = check_bool("as_printed", as_printed)
+    u, v = _grads(grad_f, grad_g) if check else (grad_f, grad_g)     # step 1
+    as_printed = check_bool("as_printed", as_printed) if check else as_printed
     nu, nv = np.linalg.norm(u), np.linalg.norm(v)
     if nu == 0 or nv == 0:
         raise ValueError("the bisector needs two non-zero gradients")
@@ -118,14 +131,16 @@ def feasible_direction_lp(grad_f, grad_g, active: bool = True):
     return float(res.x[-1]), res.x[:-1]
 
 
-def barrier_direction(grad_f, grad_g, g_value: float, alpha: float) -> np.ndarray:
-    r"""Gradient of the barrier objective (24) in the simplified form :math:`f + \alpha\log g`; needs :math:`g > 0`."""
-    u, v = _grads(grad_f, grad_g)
-    g_value = check_real("g_value", g_value)
-    if not g_value > 0:
-        raise ValueError(f"the log barrier is defined only inside the feasible region (g > 0); got g = {g_value}")
-    alpha = check_real("alpha", alpha, low=0, low_open=True)
-    return u + alpha / g_value * v
+def barrier_direction(grad_f, grad_g, g_value: float, alpha: float, *, check: bool = True) -> np.ndarray:
+    r"""Gradient of the barrier objective (24), simplified to :math:`f + \alpha\log g`; needs ``g_value > 0``."""
+    if check:
+        grad_f, grad_g = _grads(grad_f, grad_g)
+        g_value = check_real("g_value", g_value)
+        if not g_value > 0:
+            raise ValueError(f"g_value must be > 0 (the log barrier is defined only inside the feasible region); "
+                             f"got g_value = {g_value}")
+        alpha = check_real("alpha", alpha, low=0, low_open=True)
+    return grad_f + alpha / g_value * grad_g
 
 
 class BanditToy:
@@ -171,6 +186,14 @@ class BanditToy:
         """The constraint :math:`D_{TV}(\\pi_\\theta, \\pi_{ref}) - r_0`, shape (...) for ``theta`` (..., 2)."""
         return tv_distance(self.policy(theta), self.reference) - self.r0
 
+    def _g(self, theta):
+        """:meth:`g` at one point without argument checks (the halvings of :func:`interior_step`).
+
+        The expression of :meth:`_state` (the same floats as :meth:`g`).
+        """
+        p = softmax(np.concatenate([theta, [0.0]]))
+        return 0.5 * np.abs(p - self.reference).sum(axis=-1) - self.r0
+
     def _jacobian(self, theta):
         p = self.policy(theta)
         return (np.diag(p) - np.outer(p, p))[:, :2]
@@ -197,15 +220,17 @@ class BanditToy:
                 0.5 * np.abs(p - self.reference).sum(axis=-1) - self.r0)
 
 
-def interior_step(problem: BanditToy, theta, lr: float, alpha: float, max_halvings: int = 40) -> np.ndarray:
-    r"""One interior-point step on the toy: the barrier gradient (24), halved until the new point is strictly feasible.
+def interior_step(problem: BanditToy, theta, lr: float, alpha: float, max_halvings: int = 40, *,
+                  check: bool = True) -> np.ndarray:
+    r"""One interior-point step on the toy: the barrier gradient (24), halved until the new point is feasible.
 
     This is the classical interior-point iteration — a barrier whose weight goes to 0, with
     steps that never cross the boundary — not the talk's IPD, which avoids the direct barrier
     gradient ("computationally challenging and numerically unstable") by terminating a new
     agent's episode where it leaves the feasible region.  Only the halving, which never lets
     a step land outside, is the analogue of that termination.  Raises if ``theta`` is not
-    strictly feasible.
+    strictly feasible.  ``max_halvings >= 1`` is the number of step sizes tried (the full
+    step, then halves); if none lands strictly inside, ``theta`` is returned unchanged.
 
     Notes
     -----
@@ -213,18 +238,20 @@ def interior_step(problem: BanditToy, theta, lr: float, alpha: float, max_halvin
     marked ``# step k``.  :func:`ascend` (``method="ipd"``) calls it with the barrier weight
     :math:`\alpha_k = \alpha\,\text{decay}^k`.
     """
-    if not isinstance(problem, BanditToy):
-        raise ArgumentTypeError(f"problem must be a BanditToy; got {type(problem).__name__}")
-    theta = problem._theta(theta, point=True)
-    lr = check_real("lr", lr, low=0, low_open=True)
-    alpha = check_real("alpha", alpha, low=0, low_open=True)
-    max_halvings = check_int("max_halvings", max_halvings, low=0)
-    gv = float(problem.g(theta))                     # step 1
+    if check:
+        if not isinstance(problem, BanditToy):
+            raise ArgumentTypeError(f"problem must be a BanditToy; got {type(problem).__name__}")
+        theta = problem._theta(theta, point=True)
+        lr = check_real("lr", lr, low=0, low_open=True)
+        alpha = check_real("alpha", alpha, low=0, low_open=True)
+        max_halvings = check_int("max_halvings", max_halvings, low=1)
+    u, v, gv = problem._state(theta)                 # step 1 (g and its gradients, the floats of g, grad_f, grad_g)
+    gv = float(gv)
     if not gv > 0:
-        raise ValueError("interior_step must start strictly inside the feasible region (g > 0)")
-    step = lr * barrier_direction(problem.grad_f(theta), problem.grad_g(theta), gv, alpha)   # step 2
+        raise ValueError(f"theta must be strictly inside the feasible region (g > 0) for interior_step; got g = {gv}")
+    step = lr * barrier_direction(u, v, gv, alpha, check=False)                 # step 2
     for _ in range(max_halvings):                    # step 3
-        if problem.g(theta + step) > 0:
+        if problem._g(theta + step) > 0:
             return theta + step
         step = step / 2
     return theta                                     # step 4
@@ -255,25 +282,26 @@ def ascend(problem: BanditToy, method: str, theta0, n_steps: int = 400, lr: floa
     if isinstance(active_tol, (bool, np.bool_)) or not isinstance(active_tol, numbers.Real) or np.isnan(active_tol):
         raise ArgumentTypeError(f"active_tol must be a real number (inf allowed); got {active_tol!r}")
     path = [theta.copy()]
-    for k in range(n_steps):
+    for k in range(n_steps):                         # arguments checked above: the loop runs unchecked
         u, v, gv = problem._state(theta)
         gv = float(gv)
         if method == "ipd":
-            theta = interior_step(problem, theta, lr, alpha=alpha * decay ** k)
+            theta = interior_step(problem, theta, lr, alpha=alpha * decay ** k, check=False)
         else:
             if method == "task":
                 d = u
             elif method == "wsr":
-                d = wsr_direction(u, v, alpha)
+                d = wsr_direction(u, v, alpha, check=False)
             elif method == "penalty":
-                d = penalty_direction(u, v, gv, alpha)
+                d = penalty_direction(u, v, gv, alpha, check=False)
             elif method == "tnb":
-                d = tnb_direction(u, v) if gv < active_tol else u
+                d = tnb_direction(u, v, check=False) if gv < active_tol else u
             elif method == "lp":
                 d = feasible_direction_lp(u, v)[1] * np.linalg.norm(u) if gv < active_tol else u
             else:
-                d = barrier_direction(u, v, max(gv, 1e-12), alpha)
+                d = barrier_direction(u, v, max(gv, 1e-12), alpha, check=False)
             theta = theta + lr * d
-        check_finite_state(theta[None], step=k, learner=f"ascend ({method})", cause="reduce the step size lr")
+        if not np.abs(theta).max() <= DIVERGENCE_LIMIT:      # cheap; False for NaN too
+            check_finite_state(theta[None], step=k, learner=f"ascend ({method})", cause="reduce the step size lr")
         path.append(theta.copy())
     return np.array(path)

@@ -172,9 +172,9 @@ def test_divergence_by_magnitude_names_the_step_size():
 
 def test_policy_rollout_and_gae_bad_inputs():
     pol = ppo.GaussianPolicy(2, 2, 4, rng=0)
-    with pytest.raises(ValueError, match=r"mu and act must both have shape \(N, 2\)"):
+    with pytest.raises(ValueError, match=r"act must have shape \(3, 2\)"):
         pol.log_prob(np.zeros((3, 2)), np.zeros((3, 1)))
-    with pytest.raises(ValueError, match="x must be finite"):
+    with pytest.raises(ValueError, match="obs must be finite"):
         pol.mean(np.array([[np.nan, 0.0]]))
     with pytest.raises(TypeError, match="batch_env"):
         ppo.collect(pol, "PointRoutes", 5)
@@ -184,7 +184,7 @@ def test_policy_rollout_and_gae_bad_inputs():
         ppo.collect(ppo.GaussianPolicy(3, 2, 4), PointRoutesBatch(2), 5, 0)
     with pytest.raises(ValueError, match="references must hold at least one"):
         ppo.intrinsic_reward(pol, [], np.zeros((2, 2)))
-    with pytest.raises(ValueError, match=r"values must have shape \(2, 3\)"):
+    with pytest.raises(ValueError, match=r"reward and values must have the same shape"):
         ppo.gae(np.zeros((2, 3)), np.zeros((3, 2)), np.zeros(3), np.ones((2, 3), bool), np.zeros((2, 3), bool))
     with pytest.raises(TypeError, match="alive must be a boolean array"):
         ppo.gae(np.zeros((2, 3)), np.zeros((2, 3)), np.zeros(3), np.ones((2, 3)), np.zeros((2, 3), bool))

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .._checks import check_choice, check_int, check_real
+from .policy import LOG_STD_RANGE
 
 __all__ = ["PPOConfig", "METHODS"]
 
@@ -57,9 +58,9 @@ class PPOConfig:
     metric_std: float = 0.3
     """common standard deviation under which the intrinsic reward compares mean actions (> 0)"""
     log_std: float = 0.0
-    """initial log standard deviation of the Gaussian policy"""
+    """initial log standard deviation of the Gaussian policy, in [-20, 20] (``policy.LOG_STD_RANGE``)"""
     min_log_std: float = -1.0
-    """floor of the learned log standard deviation"""
+    """floor of the learned log standard deviation, in [-20, 20]"""
 
     def __post_init__(self):
         check_int("n_iters", self.n_iters)
@@ -73,5 +74,5 @@ class PPOConfig:
         check_real("lam", self.lam, low=0, high=1)
         check_real("clip", self.clip, low=0, high=1, low_open=True, high_open=True)
         check_real("metric_std", self.metric_std, low=0, low_open=True)
-        check_real("log_std", self.log_std)
-        check_real("min_log_std", self.min_log_std)
+        check_real("log_std", self.log_std, low=LOG_STD_RANGE[0], high=LOG_STD_RANGE[1])
+        check_real("min_log_std", self.min_log_std, low=LOG_STD_RANGE[0], high=LOG_STD_RANGE[1])

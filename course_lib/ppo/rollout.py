@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import ArgumentTypeError, check_bool, check_int, check_real
+from .._checks import ArgumentTypeError, check_array, check_bool, check_int, check_real
 from ..envs.batched import BatchEnv
 from ..rng import as_generator
 from .policy import GaussianPolicy, check_references, intrinsic_reward_of_means
@@ -90,18 +90,19 @@ def collect(policy: GaussianPolicy, batch_env: BatchEnv, max_steps: int, rng=Non
     g = as_generator(rng)
     x, _ = batch_env.reset(seed=g)
     n = batch_env.num_envs
-    if x.shape != (n, policy.n_obs):
-        raise ValueError(f"batch_env's observations must have shape ({n}, {policy.n_obs}) for this policy; "
-                         f"got {x.shape}")
+    x = check_array("batch_env's observations", x, shape=(n, policy.n_obs))
     alive = np.ones(n, dtype=bool)
     keys = ("obs", "act", "logp", "reward", "r_int", "alive", "ended")
     out = {k: [] for k in keys}
-    for _ in range(max_steps):
-        mu = policy.mean(x)                                 # one forward pass for the action, r_int and log pi
+    for _ in range(max_steps):                              # arguments checked above: the loop runs unchecked
+        mu = policy.mean(x, check=False)                    # one forward pass for the action, r_int and log pi
         a = mu if deterministic else mu + np.exp(policy.log_std) * g.standard_normal(mu.shape)
-        r_int = intrinsic_reward_of_means(mu, references, x, metric_std) if references else np.zeros(n)
-        logp = policy.log_prob_given_mean(mu, a)
+        r_int = (intrinsic_reward_of_means(mu, references, x, metric_std, check=False) if references
+                 else np.zeros(n))
+        logp = policy.log_prob_given_mean(mu, a, check=False)
         nx, r, terminated, truncated, _ = batch_env.step(a)
+        if not np.isfinite(nx.sum()):
+            raise FloatingPointError("batch_env returned non-finite observations (NaN/inf); check the environment")
         ended = terminated | (r_int < r0 if r0 is not None else False)
         for k, v in zip(keys, (x, a, logp, r, r_int, alive.copy(), ended & alive)):
             out[k].append(v)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import ArgumentTypeError, check_finite_state
+from .._checks import ArgumentTypeError
 from ..envs.batched import BatchEnv
 from ..envs.point_routes import PointRoutesBatch
 from ..nn import MLP, Adam
@@ -130,11 +130,6 @@ def train_ppo(config: PPOConfig | int | None = None, /, *, references=(), batch_
         obs, act = ro.obs.reshape(-1, env.n_obs)[mask], ro.act.reshape(-1, env.n_act)[mask]
         ppo_update(policy, critics, pi_opt, v_opts, obs, act, ro.logp.reshape(-1)[mask], advs, rets, cfg, g,
                    iteration=it)
-        learner = f"train_ppo ({cfg.method})"
-        check_finite_state(np.concatenate([policy.net.flat(), policy.log_std])[None], step=it, learner=learner,
-                           cause="reduce lr")
-        for critic in critics:
-            check_finite_state(critic.flat()[None], step=it, learner=f"{learner} critic", cause="reduce lr")
         if progress is not None:
             progress.update(1)
     return PPOResult(policy=policy, returns=np.array(history), config=cfg)

@@ -47,8 +47,11 @@ def gae(reward, values, last_values, alive, ended, gamma: float = 0.99, lam: flo
         ``returns = adv + values`` (the critic's targets).
     """
     reward = check_array("reward", reward, shape=(None, None))
+    values = check_array("values", values, shape=(None, None))
+    if values.shape != reward.shape:
+        raise ValueError(f"reward and values must have the same shape (T, N); got shapes {reward.shape} and "
+                         f"{values.shape}")
     T, N = reward.shape
-    values = check_array("values", values, shape=(T, N))
     last_values = check_array("last_values", last_values, shape=(N,))
     alive, ended = (_bool_array(k, v, (T, N)) for k, v in (("alive", alive), ("ended", ended)))
     gamma = check_real("gamma", gamma, low=0, high=1)
@@ -74,6 +77,7 @@ def _bool_array(name: str, x, shape) -> np.ndarray:
 
 
 def _samples(policy: GaussianPolicy, obs, act, logp_old, adv):
+    """The checked sample arrays of :func:`surrogate_grads` and :func:`ppo_update`."""
     obs = policy.net.check_inputs(obs, "obs")
     n = len(obs)
     act = check_array("act", act, shape=(n, policy.n_act))
@@ -91,28 +95,45 @@ def surrogate_grads(policy: GaussianPolicy, obs, act, logp_old, adv, clip: float
         raise ArgumentTypeError(f"policy must be a GaussianPolicy; got {type(policy).__name__}")
     obs, act, logp_old, adv = _samples(policy, obs, act, logp_old, adv)
     clip = check_real("clip", clip, low=0, high=1, low_open=True, high_open=True)
-    mu, h = policy.net.forward(obs)
+    return _surrogate_grads(policy, obs, act, logp_old, adv, clip)
+
+
+def _surrogate_grads(policy, obs, act, logp_old, adv, clip):
+    """:func:`surrogate_grads` without its argument checks (the minibatch loop of :func:`ppo_update`)."""
+    mu, h = policy.net.forward(obs, check=False)
     std = np.exp(policy.log_std)
     z = (act - mu) / std
-    logp = policy.log_prob_given_mean(mu, act)
+    logp = policy.log_prob_given_mean(mu, act, check=False)
     ratio = np.exp(logp - logp_old)
     unclipped, clipped = ratio * adv, np.clip(ratio, 1 - clip, 1 + clip) * adv
     n = len(adv)
     d_logp = np.where(unclipped <= clipped, ratio * adv, 0.0) / n          # d(mean L)/d log pi per sample
-    grads = policy.net.backward(obs, h, d_logp[:, None] * z / std)          # d log pi / d mu = (a - mu) / sigma^2
+    grads = policy.net.backward(obs, h, d_logp[:, None] * z / std, check=False)  # d log pi/d mu = (a - mu)/sigma^2
     grads["log_std"] = (d_logp[:, None] * (z ** 2 - 1.0)).sum(axis=0)
     return float(np.minimum(unclipped, clipped).mean()), grads
 
 
 def value_grads(vnet: MLP, obs, returns):
-    """Mean squared error of the critic ``vnet`` (n_obs -> 1) on ``obs`` (n, n_obs), ``returns`` (n,), and its gradient."""
-    if not isinstance(vnet, MLP) or vnet.n_out != 1:
-        raise ArgumentTypeError(f"vnet must be an MLP with one output; got {type(vnet).__name__}")
+    """Mean squared error of the critic ``vnet`` (n_obs -> 1) and its gradient.
+
+    ``obs`` (n, n_obs), ``returns`` (n,).
+    """
+    _check_critic("vnet", vnet)
     obs = vnet.check_inputs(obs, "obs")
     returns = check_array("returns", returns, shape=(len(obs),))
-    v, h = vnet.forward(obs)
+    return _value_grads(vnet, obs, returns)
+
+
+def _check_critic(name: str, vnet) -> None:
+    if not isinstance(vnet, MLP) or vnet.n_out != 1:
+        raise ArgumentTypeError(f"{name} must be an MLP with one output; got {type(vnet).__name__}")
+
+
+def _value_grads(vnet, obs, returns):
+    """:func:`value_grads` without its argument checks (the minibatch loop of :func:`ppo_update`)."""
+    v, h = vnet.forward(obs, check=False)
     err = v[:, 0] - returns
-    return float((err ** 2).mean()), vnet.backward(obs, h, (2 * err / len(err))[:, None])
+    return float((err ** 2).mean()), vnet.backward(obs, h, (2 * err / len(err))[:, None], check=False)
 
 
 def _negate(grads):
@@ -131,8 +152,8 @@ def _unflat(vector, like, names):
     return out
 
 
-def ppo_update(policy: GaussianPolicy, critics: list, pi_opt: Adam, v_opts: list, obs, act, logp, advs: list,
-               rets: list, config: PPOConfig, rng=None, *, iteration: int = 0) -> None:
+def ppo_update(policy: GaussianPolicy, critics: list, pi_opt: Adam, v_opts: list, obs, act, logp,
+               advs: list, rets: list, config: PPOConfig, rng=None, *, iteration: int = 0) -> None:
     """``config.epochs`` passes over one iteration's samples, in random minibatches of ``config.minibatch``.
 
     Parameters
@@ -149,10 +170,19 @@ def ppo_update(policy: GaussianPolicy, critics: list, pi_opt: Adam, v_opts: list
     rng : None, int or numpy.random.Generator
         Draws one permutation of the samples per epoch.
     iteration : int
-        Reported if the gradient is not finite.
+        Reported if the parameters diverge.
+
+    The arguments are checked here, once; the minibatch loop runs unchecked, and the
+    parameters are checked for divergence (NaN/inf or magnitude above 1e12, "reduce lr")
+    after the last minibatch.
     """
     if not isinstance(config, PPOConfig):
         raise ArgumentTypeError(f"config must be a PPOConfig; got {type(config).__name__}")
+    if not isinstance(policy, GaussianPolicy):
+        raise ArgumentTypeError(f"policy must be a GaussianPolicy; got {type(policy).__name__}")
+    for name, opts in (("pi_opt", [pi_opt]), ("v_opts", v_opts)):
+        if not all(isinstance(o, Adam) for o in opts):
+            raise ArgumentTypeError(f"{name} must hold Adam optimisers; got {[type(o).__name__ for o in opts]}")
     n_streams = 2 if config.method == "tnb" else 1
     if not (len(critics) == len(v_opts) == len(advs) == len(rets) == n_streams):
         raise ValueError(f"critics, v_opts, advs and rets must each hold {n_streams} item(s) for method "
@@ -161,22 +191,29 @@ def ppo_update(policy: GaussianPolicy, critics: list, pi_opt: Adam, v_opts: list
     n = len(obs)
     advs = [check_array(f"advs[{i}]", a, shape=(n,)) for i, a in enumerate(advs)]
     rets = [check_array(f"rets[{i}]", r, shape=(n,)) for i, r in enumerate(rets)]
+    for i, critic in enumerate(critics):
+        _check_critic(f"critics[{i}]", critic)
+        if critic.n_in != policy.n_obs:
+            raise ValueError(f"critics[{i}] must take {policy.n_obs} inputs (the policy's n_obs); got {critic.n_in}")
     g = as_generator(rng)
     for _ in range(config.epochs):
         order = g.permutation(n)
         for start in range(0, n, config.minibatch):
             b = order[start:start + config.minibatch]
-            grads = [surrogate_grads(policy, obs[b], act[b], logp[b], adv[b], config.clip)[1] for adv in advs]
+            grads = [_surrogate_grads(policy, obs[b], act[b], logp[b], adv[b], config.clip)[1] for adv in advs]
             if config.method == "tnb":
-                d = tnb_direction(_flat(grads[0], PARAM_NAMES), _flat(grads[1], PARAM_NAMES))
+                d = tnb_direction(_flat(grads[0], PARAM_NAMES), _flat(grads[1], PARAM_NAMES), check=False)
                 grad = _unflat(d, grads[0], PARAM_NAMES)
             else:
                 grad = grads[0]
-            check_finite_state(_flat(grad, PARAM_NAMES)[None], step=iteration,
-                               learner=f"train_ppo ({config.method}) surrogate gradient", cause="reduce lr")
             params = dict(policy.net.params, log_std=policy.log_std)
-            pi_opt.step(params, _negate(grad))                          # ascend the surrogate
+            pi_opt.step(params, _negate(grad), check=False)            # ascend the surrogate
             policy.net.params = {k: params[k] for k in MLP.names}
             policy.log_std = np.maximum(params["log_std"], config.min_log_std)
             for critic, opt, ret in zip(critics, v_opts, rets):
-                opt.step(critic.params, value_grads(critic, obs[b], ret[b])[1])
+                opt.step(critic.params, _value_grads(critic, obs[b], ret[b])[1], check=False)
+    learner = f"train_ppo ({config.method})"
+    check_finite_state(np.concatenate([policy.net.flat(), policy.log_std])[None], step=iteration, learner=learner,
+                       cause="reduce lr")
+    for critic in critics:
+        check_finite_state(critic.flat()[None], step=iteration, learner=f"{learner} critic", cause="reduce lr")
