@@ -182,12 +182,11 @@ def test_batch_is_a_batch_env():
     state = np.array([[0.0, 0.01], [-0.5, 0.0], [0.3, -0.02]])
     obs, info = b.reset(options={"state": state})
     np.testing.assert_array_equal(obs, state) and info == {}
-    np.testing.assert_array_equal(b.reset(state=state)[0], state)      # the older spelling
-    with pytest.raises(ValueError, match="not both"):
-        b.reset(options={"state": state}, state=state)
+    with pytest.raises(TypeError, match="state"):
+        b.reset(state=state)                       # the older spelling is gone: options={"state": ...}
     with pytest.raises(ValueError, match=r"state must satisfy .* \(row 1\)"):
         b.reset(options={"state": [[0.0, 0.0], [0.7, 0.0], [0.0, 0.0]]})
-    for kw, msg in (({"n_envs": 2.5}, "n_envs must be a positive integer"),
+    for kw, msg in (({"n_envs": 2.5}, "n_envs must be an integer >= 1"),
                     ({"autoreset": 1}, "autoreset must be"),
                     ({"autoreset": False, "kernel": "numba"}, "kernel must be 'numpy' when autoreset=False")):
         with pytest.raises(ValueError, match=msg):

@@ -197,14 +197,6 @@ class MountainCar(gym.Env):
         return img
 
 
-def _check_n_envs(n_envs) -> int:
-    """:func:`~course_lib._checks.check_int` (``>= 1``), in the words ``tests/test_envs_batched.py`` pins."""
-    try:
-        return check_int("n_envs", n_envs, low=1)
-    except ValueError as err:
-        raise type(err)(f"n_envs must be a positive integer (an integer >= 1); got {n_envs!r}") from None
-
-
 def _state_option(options):
     """The start state(s) in ``reset``'s ``options`` (``{"state": ...}``), or None."""
     if options is None:
@@ -266,7 +258,7 @@ class MountainCarBatch(BatchEnv):
 
     def __init__(self, n_envs: int, actions: int = 2, *, max_steps: int = MAX_STEPS, rng=None,
                  kernel: str | None = None, autoreset: bool = True):
-        self.num_envs = _check_n_envs(n_envs)
+        self.num_envs = check_int("n_envs", n_envs)
         self.autoreset = check_bool("autoreset", autoreset)
         if kernel is None:
             kernel = "numba" if self.autoreset else "numpy"
@@ -286,18 +278,14 @@ class MountainCarBatch(BatchEnv):
         self.t = np.zeros(self.num_envs, dtype=np.int64)
         self.ended = np.zeros(self.num_envs, dtype=bool)
 
-    def reset(self, *, seed=None, options=None, state=None):
+    def reset(self, *, seed=None, options=None):
         """Start all copies; ``options={"state": (n_envs, 2)}`` fixes the starts.  Returns ``(obs, info)``.
 
-        ``seed`` (None, int or Generator) replaces the batch's generator.  ``state=`` is the
-        older spelling of ``options={"state": ...}``, kept for callers not yet moved.
+        ``seed`` (None, int or Generator) replaces the batch's generator.
         """
         if seed is not None:
             self.rng = as_generator(seed, name="seed")
-        given = _state_option(options)
-        if state is not None and given is not None:
-            raise ValueError("give the start states once: options={'state': ...} or state=, not both")
-        state = given if given is not None else state
+        state = _state_option(options)
         if state is not None:
             state = _check_states(state, self.num_envs)
             self.p, self.v = state[:, 0].copy(), state[:, 1].copy()
