@@ -165,6 +165,29 @@ class SoftmaxPolicy:
         g = as_generator(rng)
         return categorical_from_uniforms(p, g.random(p.shape[:-1]))
 
+    def act(self, theta, obs, rng=None):
+        """:meth:`sample` and :meth:`grad_log_prob` of the drawn actions in one call: ``(a, score)``.
+
+        What every learner of :mod:`course_lib.pg` does at each step.  ``theta`` and ``obs``
+        are checked once and the soft-max is computed once (the two separate calls check and
+        compute everything twice); the numbers and the random draws are those of
+        ``a = sample(theta, obs, rng)`` followed by ``grad_log_prob(theta, obs, a)``.
+
+        Returns
+        -------
+        a : ndarray of int, shape of ``obs`` (or (R,))
+        score : ndarray, shape (K, A) or (R, K, A)
+            :math:`\nabla_\theta \ln \mu_a(\theta, y)`.
+        """
+        if np.iscomplexobj(theta):
+            raise ArgumentTypeError("theta must be real to sample actions (complex theta is for derivatives only)")
+        theta, obs, _ = self._obs_action(theta, obs)
+        p = softmax(self._logits(theta, obs))
+        g = as_generator(rng)
+        a = categorical_from_uniforms(p, g.random(p.shape[:-1]))
+        e = np.eye(self.n_actions)[a]
+        return a, self.features[obs][..., :, None] * (e - p)[..., None, :]
+
     def grad_log_prob(self, theta, obs, a) -> np.ndarray:
         """Likelihood ratio :math:`\\nabla_\\theta\\mu_a/\\mu_a = \\phi(y) \\otimes (e_a - \\mu)` of eq. (3.10)."""
         theta, obs, a = self._obs_action(theta, obs, a)

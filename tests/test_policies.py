@@ -107,3 +107,13 @@ def test_negative_indices_are_refused():
         pol.log_prob(theta, np.array([0, 1]), 0)
     with pytest.raises(ValueError, match="theta0 must be finite"):
         pol.batch_theta(np.full((3, 2), np.inf), 2)
+
+
+def test_act_is_sample_then_grad_log_prob():
+    pol = SoftmaxPolicy(np.eye(3), 2)
+    theta = np.random.default_rng(0).normal(size=(5, 3, 2))
+    obs = np.array([0, 1, 2, 1, 0])
+    a, score = pol.act(theta, obs, np.random.default_rng(7))
+    a2 = pol.sample(theta, obs, np.random.default_rng(7))
+    np.testing.assert_array_equal(a, a2)
+    np.testing.assert_array_equal(score, pol.grad_log_prob(theta, obs, a2))

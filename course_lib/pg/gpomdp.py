@@ -68,9 +68,9 @@ def gpomdp_estimate(mdp, policy, theta, *, beta: float, T: int, n_runs: int = 1,
     delta = np.zeros_like(z)                                     # step 1
     for _ in range(T):                                           # step 2
         obs = policy.obs_of[s]                                   # step 2.1
-        a = policy.sample(thetas, obs, sim.rng)                  # step 2.1
-        z = beta * z + policy.grad_log_prob(thetas, obs, a)      # step 2.1: (3.10)
-        s, r, *_ = sim.step(a)                                   # step 2.2
+        a, score = policy.act(thetas, obs, sim.rng)              # step 2.1
+        z = beta * z + score                                     # step 2.1: (3.10)
+        s, r, *_ = sim.step_unchecked(a)                         # step 2.2
         delta += r[:, None, None] * z                            # step 2.2
     return delta / T                                             # step 3
 
@@ -115,9 +115,9 @@ def olpomdp(mdp, policy, *, alpha: float, beta: float, n_steps: int, n_runs: int
     for t in range(n_steps):                                   # step 2
         rec.record(t, theta)
         obs = policy.obs_of[s]                                 # step 2.1
-        a = policy.sample(theta, obs, g)                       # step 2.1
-        z = beta * z + policy.grad_log_prob(theta, obs, a)     # step 2.1: (3.10)
-        s, r, *_ = sim.step(a)                                 # step 2.2
+        a, score = policy.act(theta, obs, g)                   # step 2.1
+        z = beta * z + score                                   # step 2.1: (3.10)
+        s, r, *_ = sim.step_unchecked(a)                       # step 2.2
         theta = theta + alpha * r[:, None, None] * z           # step 2.2: (3.11)
     rec.record(n_steps, theta)
     return rec.result(theta, z=z)                              # step 3

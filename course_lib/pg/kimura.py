@@ -61,9 +61,9 @@ def kimura_estimate(mdp, policy, theta, *, gamma: float, T: int, baseline: float
     total = np.zeros_like(D)
     for _ in range(T):
         obs = policy.obs_of[s]
-        a = policy.sample(thetas, obs, sim.rng)
-        D = policy.grad_log_prob(thetas, obs, a) + gamma * D     # (3.6)-(3.7)
-        s, r, *_ = sim.step(a)
+        a, score = policy.act(thetas, obs, sim.rng)
+        D = score + gamma * D                                    # (3.6)-(3.7)
+        s, r, *_ = sim.step_unchecked(a)
         total += (r - b)[:, None, None] * D
     return total / T
 
@@ -100,9 +100,9 @@ def kimura(mdp, policy, *, alpha: float, gamma: float, n_steps: int, n_runs: int
     for t in range(n_steps):                                                 # step 2
         rec.record(t, theta)
         obs = policy.obs_of[s]                                               # step 2.1
-        a = policy.sample(theta, obs, g)                                     # step 2.1
-        D = policy.grad_log_prob(theta, obs, a) + gamma * D                  # step 2.1: (3.6)-(3.7)
-        s, r, *_ = sim.step(a)                                               # step 2.2
+        a, score = policy.act(theta, obs, g)                                 # step 2.1
+        D = score + gamma * D                                                # step 2.1: (3.6)-(3.7)
+        s, r, *_ = sim.step_unchecked(a)                                     # step 2.2
         theta = theta + alpha * (1 - gamma) * (r - b)[:, None, None] * D     # step 2.2: (3.8)
         if kappa is not None:
             b = kappa * r + (1 - kappa) * b                                  # step 2.3: (3.4)

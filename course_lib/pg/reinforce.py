@@ -107,9 +107,9 @@ def reinforce_estimate(mdp, policy, theta, *, reset_state: int, baseline: float,
     terms, lengths = [], []
     for _ in range(n_steps):
         obs = policy.obs_of[s]
-        a = policy.sample(thetas, obs, sim.rng)
-        e_sum += policy.grad_log_prob(thetas, obs, a)
-        s, r, *_ = sim.step(a)
+        a, score = policy.act(thetas, obs, sim.rng)
+        e_sum += score
+        s, r, *_ = sim.step_unchecked(a)
         ret += r
         length += 1
         done = s == i_star
@@ -174,9 +174,9 @@ def reinforce(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_ru
     for t in range(n_steps):                                      # step 2
         rec.record(t, theta)
         obs = policy.obs_of[s]                                    # step 2.1
-        a = policy.sample(theta, obs, g)                          # step 2.1
-        e_sum += policy.grad_log_prob(theta, obs, a)             # step 2.1: e(t), summed over the episode
-        s, r, *_ = sim.step(a)                                    # step 2.2
+        a, score = policy.act(theta, obs, g)                      # step 2.1
+        e_sum += score                                            # step 2.1: e(t), summed over the episode
+        s, r, *_ = sim.step_unchecked(a)                          # step 2.2
         adv += r - r_bar                                          # step 2.2: r(t) - r_bar(t), summed: per-step baseline
         if fixed_baseline is None:
             r_bar = kappa * r + (1 - kappa) * r_bar               # step 2.3: (3.4)
