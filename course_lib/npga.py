@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._checks import check_array, check_distribution, check_finite_state, check_index, check_int, check_real
+from ._checks import check_array, check_bool, check_distribution, check_finite_state, check_index, check_int, check_real
 from .rng import as_generator
 from .sampling import categorical_from_uniforms, softmax
 
@@ -118,7 +118,7 @@ class SoftmaxNetwork:
 
         ``y`` (R, I) is a finite real array; the parameters may be complex (complex-step checks).
         """
-        return self._forward(self._observations(y))
+        return self._forward(self._observations(y))                         # (5.3), see _forward
 
     def _forward(self, y):
         """:meth:`forward` without the argument check (:meth:`act`'s inner step)."""
@@ -180,7 +180,7 @@ class SoftmaxNetwork:
         grad : dict of ndarray or None
             :math:`\\nabla\\ln\\Pr_u`, one array per parameter (its shape).
         """
-        y = self._observations(y)
+        y, score = self._observations(y), check_bool("score", score)
         if uniforms is None:
             uniforms = as_generator(rng).random(self.n_runs)
         else:

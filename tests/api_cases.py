@@ -176,7 +176,7 @@ c("MountainCar.step", lambda: dict(action=1), obj=lambda: reset(car()), index={"
 c("MountainCar.render", lambda: dict(), obj=lambda: reset(car()))
 c("MountainCarBatch", lambda: dict(n_envs=2, actions=3, max_steps=20, rng=0, kernel=None, autoreset=True), low={"actions": 2},
   high={"actions": 3})
-c("MountainCarBatch.reset", lambda: dict(seed=0, state=None), obj=car_batch, kinds={"seed": "seed"})
+c("MountainCarBatch.reset", lambda: dict(seed=0, options=None), obj=car_batch, kinds={"seed": "seed"})
 c("MountainCarBatch.step", lambda: dict(actions=np.array([0, 1])), obj=lambda: reset(car_batch()),
   index={"actions": 2})
 c("mountain_car.mountain_car_step", lambda: dict(p=np.array([-0.5, 0.1]), v=np.array([0.0, 0.01]),
@@ -985,7 +985,7 @@ c("experiments.uris.setting_seed", lambda: dict(seed=0, alpha=1e-5, beta=0.99, a
 c("experiments.uris.initial_network", lambda: dict(n_runs=2, rng=0, init_scale=0.1),
   ranges={"init_scale": (0, None, False, False)})
 c("experiments.uris.turn_drive_brake", lambda: dict(obs=uris_batch_reset().observation(), vel=np.zeros((2, 2)),
-                                                    k=1.5), ranges={"k": (0, None, True, False)})
+                                                    k=1.5), ranges={"k": (0, None, False, False)})   # documented k >= 0
 c("experiments.uris.policy_statistics", lambda: dict(params=uris_net().params, batch=uris_batch_reset(), rng=0,
                                                      n_steps=3), kinds={"params": "object"})
 c("experiments.uris.near_target_setup", lambda: dict(seed=0, n_runs=2, variant="random", init_scale=1.0),
