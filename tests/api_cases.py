@@ -1019,8 +1019,9 @@ c("results.Recorder.result", lambda: dict(theta=THETAS()), obj=recorder)
 c("results.eval_eta", lambda: dict(mdp=mdp(), policy=pol(), theta=THETAS()))
 c("simulation.fixed_policy_simulator", lambda: dict(mdp=mdp(), policy=pol(), theta=theta(), n_runs=2, rng=0,
                                                     mu0=mu0()), dist=("mu0",))
-# (K, A) and (R, K, A) are both valid: start from (R, K, A), and n_runs=3, so that "extra axis" is invalid
-c("SoftmaxPolicy.check_theta", lambda: dict(theta=THETAS(), name="theta"), obj=pol, kinds={"name": "skip"})
+# batch_theta: n_runs=3, so that the "extra axis" value (2, K, A) is invalid
+c("SoftmaxPolicy.check_theta", lambda: dict(theta=THETAS(), name="theta"), obj=pol, kinds={"name": "skip"},
+  free=("theta",))   # (K, A) and (R, K, A) are both valid, so "missing axis" is too
 c("SoftmaxPolicy.batch_theta", lambda: dict(theta0=theta(), n_runs=3), obj=pol)
 c("ppo.PPOConfig", lambda: dict(n_iters=1, method="ppo", alpha=0.5, r0=0.3, n_envs=2, max_steps=4, n_hidden=4, lr=3e-3,
                                 epochs=1, minibatch=4, gamma=0.99, lam=0.95, clip=0.2, metric_std=0.3, log_std=0.0,

@@ -37,10 +37,11 @@ __all__ = ["kimura", "kimura_estimate"]
 
 
 def _baseline(baseline, baseline_rate):
+    kappa = check_real("baseline_rate", baseline_rate, low=0.0, high=1.0, low_open=True, high_open=True)
     if isinstance(baseline, str):
         if baseline != "adaptive":
             raise ValueError(f"baseline must be a number or 'adaptive'; got {baseline!r}")
-        return None, check_real("baseline_rate", baseline_rate, low=0.0, high=1.0, low_open=True, high_open=True)
+        return None, kappa
     return check_real("baseline", baseline, low=-DIVERGENCE_LIMIT, high=DIVERGENCE_LIMIT), None
 
 
