@@ -121,3 +121,21 @@ def test_a_scalar_observation_map_and_an_overflowing_step_are_refused():
         jk.observation_q(MDP, 2, pi)
     with pytest.raises(ValueError, match="epsilon must keep the step"):
         jk.jaakkola(MDP, ALIASED.obs_of, pi, epsilon=1e308, n_iters=3)
+
+
+def test_epsilon_is_a_step_size_and_tol_is_checked():
+    pi = np.full((3, 2), 0.5)
+    # epsilon > 1 is a valid step of (3.17): the projection keeps every row a distribution
+    pols, _ = jk.jaakkola(MDP, ALIASED.obs_of, pi, epsilon=1.5, n_iters=3)
+    assert all(np.allclose(p.sum(1), 1) and (p >= 0).all() for p in pols)
+    _, _, pi_on = jk.jaakkola_online(MDP, ALIASED.obs_of, pi, epsilon=1.5, horizon=3, q_rate=0.1, n_steps=20,
+                                     n_evals=2, rng=0)
+    assert np.allclose(pi_on.sum(-1), 1) and (pi_on >= 0).all()
+    # a huge tol stops at pi0 (the number of policies returned depends on tol); bad tols are refused
+    assert len(jk.jaakkola(MDP, ALIASED.obs_of, pi, epsilon=0.1, n_iters=3, tol=1e300)[0]) == 1
+    for tol in (np.nan, np.inf, -1.0, "0.1", True, np.ones(2)):
+        with pytest.raises(ValueError, match="tol must"):
+            jk.jaakkola(MDP, ALIASED.obs_of, pi, epsilon=0.1, n_iters=1, tol=tol)
+    for eps in (0.0, -0.5, np.nan, np.inf):
+        with pytest.raises(ValueError, match="epsilon must"):
+            jk.jaakkola(MDP, ALIASED.obs_of, pi, epsilon=eps, n_iters=1)

@@ -107,3 +107,15 @@ def test_model_arguments_are_validated():
 def test_search_start_must_match_the_models_parameters():
     with pytest.raises(ValueError, match="x0 must have shape"):
         pg.pegasus_search(pg.NoisyCart(), 3, 4, [1.0])
+
+
+def test_a_deterministic_cart_and_u_max_refusals():
+    cart = pg.NoisyCart(sigma=0.0)                                           # sigma = 0: no noise at all
+    s = pg.draw_scenarios(cart, 3, 5, rng=0)
+    r = cart.returns(np.array([1.0, 1.0]), s.starts, s.noise)
+    np.testing.assert_array_equal(r, cart.returns(np.array([1.0, 1.0]), s.starts, 7 * s.noise))
+    for u_max in (0.0, -1.0, np.nan, -np.inf, "5", True, np.ones(2)):        # inf is "no clip"; these are not
+        with pytest.raises(ValueError, match="u_max must"):
+            pg.NoisyCart(u_max=u_max)
+    with pytest.raises(ValueError, match="sigma must"):
+        pg.NoisyCart(sigma=-0.1)

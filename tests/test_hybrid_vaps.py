@@ -149,3 +149,26 @@ def test_grad_terms_and_boltzmann_validate_their_arguments():
         vp.sarsa_bellman_residual(MDP, np.zeros((4, 3)), 1.0)
     with pytest.raises(TypeError, match="mdp must be a FiniteMDP"):
         vp.sarsa_bellman_residual("corridor", np.zeros((4, 2)), 1.0)
+
+
+def test_baseline_is_bounded_and_named_and_an_index_error_names_q():
+    for f in (lambda b: vp.vaps(MDP, MU0, alpha=0.1, beta=0.5, baseline=b, n_steps=5, rng=0),
+              lambda b: vp.vaps_episode_updates(MDP, MU0, np.zeros((4, 2)), beta=0.5, baseline=b, n_episodes=2, rng=0),
+              lambda b: vp.vaps_objective(MDP, MU0, np.zeros((4, 2)), beta=0.5, baseline=b)):
+        for b in (1e300, -1e300, 1e13):                      # old: "vaps diverged ...; reduce the step size alpha"
+            with pytest.raises(ValueError, match="baseline must have magnitude <= 1e\\+12"):
+                f(b)
+    # a large (allowed) baseline that makes VAPS diverge is named as a possible cause, besides alpha
+    with pytest.raises(FloatingPointError, match="alpha or the magnitude of the baseline"):
+        vp.vaps(MDP, MU0, alpha=100.0, beta=1.0, baseline=1e11, n_steps=5, rng=0)
+    # beta = 1 (REINFORCE) is valid at both ends of [0, 1]
+    assert np.isfinite(vp.vaps_objective(MDP, MU0, np.zeros((4, 2)), beta=1.0, tau=1.0))
+    # a Q-table whose action axis is too short for a: the message names Q's shape, not only a
+    args = dict(r=np.zeros(2), s2=np.array([1, 2]), terminal=np.array([False, True]), beta=0.5, b=0.0,
+                discount=np.ones(2))
+    with pytest.raises(ValueError, match=r"a must .* actions, last axis of Q, shape \(2, 4, 1\)"):
+        vp.vaps_grad_terms(np.zeros((2, 4, 1)), 1.0, 0.9, np.array([0, 1]), np.array([1, 0]), **args)
+    with pytest.raises(ValueError, match=r"s2 must .* states, axis 1 of Q"):
+        vp.vaps_grad_terms(np.zeros((2, 2, 2)), 1.0, 0.9, np.array([0, 1]), np.array([1, 0]), **args)
+    with pytest.raises(ValueError, match="b must have magnitude"):
+        vp.vaps_grad_terms(np.zeros((2, 4, 2)), 1.0, 0.9, np.array([0, 1]), np.array([1, 0]), **(args | {"b": 1e300}))

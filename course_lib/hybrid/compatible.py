@@ -56,7 +56,8 @@ def compatible_features(policy, theta) -> np.ndarray:
 def fit_critic(features, q, weights) -> np.ndarray:
     """Weighted least squares :math:`\\min_w \\sum_{s,a} \\text{weights}(s,a)(q(s,a) - w^T\\text{features}(s,a))^2`.
 
-    ``features`` (S, A, M), ``q`` and ``weights`` (S, A); returns ``w`` (M,) (minimum norm).
+    ``features`` (S, A, M) with any number ``M >= 1`` of features (compatible or not), ``q`` and
+    ``weights`` (S, A), weights >= 0; returns ``w`` (M,) (minimum norm).
     """
     features = check_array("features", features, shape=(None, None, None))
     q = check_array("q", q, shape=features.shape[:2])

@@ -45,6 +45,11 @@ def project_simplex(v) -> np.ndarray:
     v = check_array("v", v)
     if v.ndim == 0 or v.shape[-1] == 0:
         raise ArgumentTypeError(f"v must be an array with at least one entry on its last axis; got shape {v.shape}")
+    return _project_simplex(v)
+
+
+def _project_simplex(v):
+    """:func:`project_simplex` without the checks (the per-step loop of :func:`jaakkola_online`)."""
     u = -np.sort(-v, axis=-1)
     css = np.cumsum(u, axis=-1) - 1.0
     k = np.arange(1, v.shape[-1] + 1)
@@ -164,8 +169,12 @@ def mc_observation_q(mdp: FiniteMDP, obs_of, pi, *, n_steps: int, horizon: int, 
 def jaakkola(mdp: FiniteMDP, obs_of, pi0, *, epsilon: float, n_iters: int, tol: float = 1e-6, estimate=None):
     """Iterate (3.16)-(3.17) from ``pi0``; stops when max advantage <= ``tol`` (a local maximum).
 
-    ``estimate(pi) -> Q`` replaces the exact :func:`observation_q` (e.g. a Monte-Carlo
-    estimate).  Returns the list of policies and the exact :math:`\\eta` of each.
+    ``epsilon > 0`` is the step size of (3.17), not a probability: any positive value is
+    valid, since every step is projected back onto the simplex (a large one jumps to a vertex).
+    ``tol >= 0``: a ``tol`` above every advantage stops at once (the list then holds ``pi0``
+    only, so the number of policies returned depends on ``tol``).  ``estimate(pi) -> Q``
+    replaces the exact :func:`observation_q` (e.g. a Monte-Carlo estimate).  Returns the list
+    of policies and the exact :math:`\\eta` of each.
 
     Notes
     -----
@@ -198,7 +207,8 @@ def jaakkola(mdp: FiniteMDP, obs_of, pi0, *, epsilon: float, n_iters: int, tol: 
 
 def _projected_step(pi, epsilon, adv):
     """``project_simplex(pi + epsilon * adv)``, refusing a step so large that it overflows."""
-    p = project_simplex(pi + epsilon * adv) if np.isfinite(pi + epsilon * adv).all() else None
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):     # refused just below
+        p = _project_simplex(pi + epsilon * adv) if np.isfinite(pi + epsilon * adv).all() else None
     if p is None or not np.isfinite(p).all():
         raise ValueError(f"epsilon must keep the step (3.17) finite; got {epsilon!r} (try a smaller epsilon)")
     return p
@@ -220,8 +230,9 @@ def jaakkola_online(mdp: FiniteMDP, obs_of, pi0, *, epsilon: float, horizon: int
     :math:`G = \sum_{k<H} r_{t+k} - H\hat\eta` (with the running average :math:`\hat\eta` of all
     rewards so far) moves :math:`Q(m_t, a_t)` by ``q_rate`` :math:`(G - Q)`, and the row
     :math:`\pi(\cdot|m_t)` takes the step (3.17) with those current estimates, projected onto the
-    simplex.  Returns ``(steps, eta, pi)``: checkpoints (E,), the exact :math:`\eta` of every run's
-    policy there (R, E), and the final policies (R, n_obs, A).
+    simplex; ``epsilon > 0`` is that step size (any positive value, as for :func:`jaakkola`),
+    ``q_rate`` in (0, 1].  Returns ``(steps, eta, pi)``: checkpoints (E,), the exact
+    :math:`\eta` of every run's policy there (R, E), and the final policies (R, n_obs, A).
 
     The paths are drawn here with :func:`course_lib.sampling.inverse_cdf`, not by
     :meth:`FiniteMDP.simulator`: their start states are uniform integers (``rng.integers``),

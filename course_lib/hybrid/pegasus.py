@@ -192,7 +192,8 @@ class NoisyCart:
     :math:`x' = x + \Delta t\,v`, :math:`v' = v + \Delta t\,(u + \sigma\xi)`, :math:`\xi \sim N(0,1)` (the
     scenario noise), with the linear controller :math:`u = \operatorname{clip}(-k_1x - k_2v, \pm u_{\max})`,
     :math:`\theta = (k_1, k_2)`, reward :math:`-(x^2 + 0.1u^2)` per step; starts uniform in
-    :math:`[-1, 1]^2`.
+    :math:`[-1, 1]^2`.  ``dt > 0``; ``sigma >= 0`` (``0``: a deterministic cart);
+    ``u_max`` in :math:`(0, \infty]` (``np.inf``: no clip).
 
     :meth:`returns` also accepts a complex :math:`\theta` (the clip then acts on the real
     part), so that :math:`\partial\hat V/\partial\theta_k = \operatorname{Im}\hat V(\theta + ihe_k)/h`

@@ -83,9 +83,11 @@ def vaps_grad_terms(Q, tau, gamma, s, a, r, s2, terminal, beta, b, discount):
     Q : array_like, shape (R, S, A)
         Weights of each run.
     tau, gamma, beta, b : float
-        Temperature (> 0), discount and mixing weight (in [0, 1]), baseline.
+        Temperature (> 0), discount and mixing weight (both in [0, 1]; ``beta = 1`` is REINFORCE), and
+        the baseline (magnitude <= 1e12).
     s, a, s2 : array_like of int, shape (R,)
-        The transition ``s --a--> s2`` of each run.
+        The transition ``s --a--> s2`` of each run: states in ``[0, S)``, actions in ``[0, A)``, ``S`` and
+        ``A`` read from the shape of ``Q``.
     r : array_like, shape (R,)
         Its reward.
     terminal : array_like of bool, shape (R,)
@@ -104,9 +106,9 @@ def vaps_grad_terms(Q, tau, gamma, s, a, r, s2, terminal, beta, b, discount):
     R_, S, A = Q.shape
     tau = check_real("tau", tau, low=0.0, low_open=True)
     gamma, beta = check_real("gamma", gamma, low=0.0, high=1.0), check_real("beta", beta, low=0.0, high=1.0)
-    b = check_real("b", b)
-    s, s2 = check_index("s", s, S, shape=(R_,)), check_index("s2", s2, S, shape=(R_,))
-    a = check_index("a", a, A, shape=(R_,))
+    b = _check_baseline("b", b)
+    s, s2 = _index_of_q("s", s, S, Q.shape), _index_of_q("s2", s2, S, Q.shape)
+    a = _index_of_q("a", a, A, Q.shape)
     r = check_array("r", r, shape=(R_,))
     terminal = np.asarray(terminal)
     if terminal.dtype != bool or terminal.shape != (R_,):
@@ -116,6 +118,25 @@ def vaps_grad_terms(Q, tau, gamma, s, a, r, s2, terminal, beta, b, discount):
     if discount.shape not in ((), (R_,)) or (discount < 0).any():
         raise ValueError(f"discount must be a non-negative number or array of shape ({R_},); got {discount}")
     return _grad_terms(Q, tau, gamma, s, a, r, s2, terminal, beta, b, discount)
+
+
+def _index_of_q(name, i, n, q_shape):
+    """``check_index`` for a state or action of the Q-table, whose shape sets the range (and is named)."""
+    R_, S, A = q_shape
+    try:
+        return check_index(name, i, n, shape=(R_,))
+    except ValueError as e:
+        axis = "states, axis 1" if name in ("s", "s2") else "actions, last axis"
+        raise type(e)(f"{e} ({n} = the {axis} of Q, shape {q_shape})") from None
+
+
+def _check_baseline(name, b) -> float:
+    """The baseline of (3.20): a real number of magnitude <= DIVERGENCE_LIMIT (beyond it every update overflows)."""
+    b = check_real(name, b)
+    if abs(b) > DIVERGENCE_LIMIT:
+        raise ValueError(f"{name} must have magnitude <= {DIVERGENCE_LIMIT:g} (it scales the error (3.20) and "
+                         f"every update); got {b:g}")
+    return b
 
 
 def _grad_terms(Q, tau, gamma, s, a, r, s2, terminal, beta, b, discount):
@@ -163,6 +184,8 @@ def vaps(mdp: FiniteMDP, mu0, *, alpha: float, beta: float, tau: float = 1.0, ba
          n_steps: int, horizon: int = 100, n_runs: int = 1, Q0=None, rng=None):
     """On-line VAPS (3.18)-(3.23), ``n_runs`` runs at once; episodes restart from ``mu0`` at the goal or after ``horizon`` steps.
 
+    ``beta`` in [0, 1] mixes the errors of (3.20) (``beta = 1``: REINFORCE with baseline
+    ``baseline``); ``baseline`` is a real number of magnitude <= 1e12.
     ``Q0`` is the initial Q-table, (S, A) for every run or (R, S, A); zeros by default.
     Returns ``Q`` (R, S, A) and the episode returns completed by each run (list of arrays).
 
@@ -181,7 +204,7 @@ def vaps(mdp: FiniteMDP, mu0, *, alpha: float, beta: float, tau: float = 1.0, ba
     alpha = check_real("alpha", alpha, low=0.0, low_open=True)
     beta = check_real("beta", beta, low=0.0, high=1.0)
     tau = check_real("tau", tau, low=0.0, low_open=True)
-    baseline = check_real("baseline", baseline)
+    baseline = _check_baseline("baseline", baseline)
     n_steps, horizon, n_runs = check_int("n_steps", n_steps), check_int("horizon", horizon), check_int("n_runs", n_runs)
     shape = (n_runs, mdp.n_states, mdp.n_actions)
     if Q0 is None:
@@ -191,6 +214,9 @@ def vaps(mdp: FiniteMDP, mu0, *, alpha: float, beta: float, tau: float = 1.0, ba
         if Q0.shape not in (shape, shape[1:]):
             raise ValueError(f"Q0 must have shape {shape[1:]} or {shape}; got shape {Q0.shape}")
         Q = np.broadcast_to(Q0, shape).copy()
+    cause = "reduce the step size alpha"
+    if beta > 0 and baseline != 0:
+        cause += " or the magnitude of the baseline (its error beta * baseline enters every step)"
     g = as_generator(rng)
     cum_P, cum_mu0 = np.cumsum(mdp.P, axis=2), np.repeat(np.cumsum(mu0)[None], n_runs, 0)
     runs = np.arange(n_runs)
@@ -212,7 +238,7 @@ def vaps(mdp: FiniteMDP, mu0, *, alpha: float, beta: float, tau: float = 1.0, ba
         # step 2.3
         Q = Q - alpha * (d_eps + eps[:, None, None] * E)                        # (3.22)-(3.23)
         if not np.abs(Q).max() <= DIVERGENCE_LIMIT:                             # NaN fails the comparison too
-            check_finite_state(Q, step=t, learner="vaps")
+            check_finite_state(Q, step=t, learner="vaps", cause=cause)
         # step 2.4
         ended = terminal | (k + 1 >= horizon)
         if ended.any():
@@ -235,13 +261,14 @@ def vaps_episode_updates(mdp: FiniteMDP, mu0, Q, *, beta: float, tau: float = 1.
     Returns one summed update per episode, shape (n_episodes, S, A); its mean is the
     expected per-episode step divided by :math:`\\alpha`.  The episodes are ``n_episodes``
     copies of :meth:`FiniteMDP.simulator`, each summed until it enters a terminal state
-    (or for ``horizon`` steps).
+    (or for ``horizon`` steps).  ``beta`` in [0, 1], ``baseline`` of magnitude <= 1e12, as for
+    :func:`vaps`.
     """
     terminal_states, mu0 = _terminal_states(mdp, mu0)
     Q = _check_q(Q, mdp)
     beta = check_real("beta", beta, low=0.0, high=1.0)
     tau = check_real("tau", tau, low=0.0, low_open=True)
-    baseline = check_real("baseline", baseline)
+    baseline = _check_baseline("baseline", baseline)
     n_episodes, horizon = check_int("n_episodes", n_episodes), check_int("horizon", horizon)
     g = as_generator(rng)
     sim = mdp.simulator(n_episodes, mu0, rng=g)                   # no auto-reset: an ended episode is masked
@@ -288,13 +315,14 @@ def vaps_objective(mdp: FiniteMDP, mu0, Q, *, beta: float, tau: float = 1.0, bas
     matrix of the Boltzmann policy), :math:`E[T] = \sum N`, :math:`J = \mu_0^TV^\pi_\gamma`.
     VAPS's mean update per episode (:func:`vaps_episode_updates`) is :math:`-\nabla_QL_\beta`
     (Baird and Moore's derivation); for :math:`0 < \beta < 1` it descends a mixture of a
-    Bellman error and the negative return.
+    Bellman error and the negative return.  ``beta`` in [0, 1] (both ends included),
+    ``baseline`` of magnitude <= 1e12.
     """
     terminal_states, mu0 = _terminal_states(mdp, mu0)
     Q = _check_q(Q, mdp)
     beta = check_real("beta", beta, low=0.0, high=1.0)
     tau = check_real("tau", tau, low=0.0, low_open=True)
-    baseline = check_real("baseline", baseline)
+    baseline = _check_baseline("baseline", baseline)
     pi = _boltzmann(Q, tau)
     live = ~terminal_states
     P_pi = np.einsum("sa,sat->st", pi, mdp.P)[np.ix_(live, live)]
