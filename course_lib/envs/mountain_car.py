@@ -82,9 +82,10 @@ def mountain_car_step(p, v, thrust):
 
 def _step(p, v, thrust):
     """:func:`mountain_car_step` without the argument checks (the batch's inner loop)."""
-    v_next = np.clip(v + THRUST * thrust - GRAVITY * np.cos(3.0 * p), -V_MAX, V_MAX)  # (6.6)
+    # np.minimum(np.maximum(...)) is np.clip without its per-call overhead (the same numbers)
+    v_next = np.minimum(np.maximum(v + THRUST * thrust - GRAVITY * np.cos(3.0 * p), -V_MAX), V_MAX)  # (6.6)
     p_raw = p + v_next
-    p_next = np.clip(p_raw, P_MIN, P_MAX)  # (6.7)
+    p_next = np.minimum(np.maximum(p_raw, P_MIN), P_MAX)  # (6.7)
     v_next = np.where(p_raw <= P_MIN, 0.0, v_next)  # hitting the left wall stops the car
     return p_next, v_next, p_raw >= P_MAX
 
@@ -308,12 +309,14 @@ class MountainCarBatch(BatchEnv):
         truncated = ~terminated & (self.t >= self.max_steps)
         reward = np.where(terminated, 1.0, -1.0)
         final_obs = np.stack([self.p, self.v], axis=1)
-        info = {"final_obs": final_obs, "episode_length": np.where(terminated | truncated, self.t, 0)}
         done = terminated | truncated
+        info = {"final_obs": final_obs, "episode_length": np.where(done, self.t, 0)}
+        obs = final_obs.copy()
         if done.any():
             self.p[done], self.v[done] = mountain_car_starts(int(done.sum()), self.rng)
             self.t[done] = 0
-        return np.stack([self.p, self.v], axis=1), reward, terminated, truncated, info
+            obs[done, 0], obs[done, 1] = self.p[done], self.v[done]
+        return obs, reward, terminated, truncated, info
 
     def _actions(self, actions) -> np.ndarray:
         """``actions`` checked (:func:`check_batch_actions`), with a fast path for a right integer array."""
