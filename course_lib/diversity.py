@@ -1,4 +1,4 @@
-r"""Distances between policies and the uniqueness of a policy (talk section 4, eqs. 14-15, Theorems 4.1 and 4.3).
+r"""Distances between policies and a policy's uniqueness (talk section 4, eqs. 14-15, Theorems 4.1, 4.3).
 
 Source: the talk's "Learning with social influences" {cite}`sun2019social`.
 
@@ -44,6 +44,7 @@ _ATOL = 1e-6
 
 
 def _distributions(p, name):
+    """``p`` as distributions along its last axis (leading axes free)."""
     p = check_distribution(name, p, atol=_ATOL)
     if p.shape[-1] < 1:
         raise ValueError(f"{name} must have a last axis of actions; got shape {p.shape}")
@@ -62,25 +63,37 @@ def tv_distance(p, q) -> np.ndarray:
     try:
         np.broadcast_shapes(p.shape, q.shape)
     except ValueError:
-        raise ValueError(f"p and q must broadcast over their leading axes; got shapes {p.shape} and {q.shape}") from None
+        raise ValueError(f"p and q must broadcast over their leading axes; got shapes {p.shape} and "
+                         f"{q.shape}") from None
     return 0.5 * np.abs(p - q).sum(axis=-1)
 
 
-def _gaussian_args(mu_p, mu_q, std):
-    mu_p, mu_q, std = check_array("mu_p", mu_p), check_array("mu_q", mu_q), check_array("std", std)
-    try:
-        shape = np.broadcast_shapes(mu_p.shape, mu_q.shape, std.shape)
-    except ValueError:
-        raise ValueError(f"means and std must broadcast; got shapes {mu_p.shape}, {mu_q.shape}, {std.shape}") from None
-    if len(shape) < 1:
-        raise ValueError("Gaussian arguments need a last axis of action dimensions")
-    if np.any(std <= 0):
-        raise ValueError(f"std must be positive (standard deviations); got minimum {std.min()!r}")
-    return mu_p, mu_q, std
+def _gaussian_args(mu_p, mu_q, **stds):
+    """Means (..., d) of one length d and positive standard deviations, all broadcasting.
+
+    The leading axes broadcast (a batch of pairs); the last axis, the action dimension,
+    must be the same length ``d >= 1`` for both means (no broadcasting of a length-1 mean
+    over the dimensions); each std is a scalar or broadcasts to (..., d).
+    """
+    mu_p, mu_q = check_array("mu_p", mu_p), check_array("mu_q", mu_q)
+    stds = {k: check_array(k, v) for k, v in stds.items()}
+    if mu_p.ndim < 1 or mu_q.ndim < 1 or mu_p.shape[-1] != mu_q.shape[-1] or mu_p.shape[-1] == 0:
+        raise ValueError(f"mu_p and mu_q must have a last axis of the same length d >= 1 (action "
+                         f"dimensions); got shapes {mu_p.shape} and {mu_q.shape}")
+    for k, std in stds.items():
+        try:
+            np.broadcast_shapes(mu_p.shape, mu_q.shape, std.shape)
+        except ValueError:
+            raise ValueError(f"{k} must broadcast with the means; got shapes {mu_p.shape}, {mu_q.shape} and "
+                             f"{k} {std.shape}") from None
+        if np.any(std <= 0):
+            raise ValueError(f"{k} must be positive (standard deviations); got minimum {std.min()!r}")
+    return (mu_p, mu_q, *stds.values())
 
 
 def gaussian_tv(mu_p, mu_q, std) -> np.ndarray:
-    r"""Exact TV between :math:`N(\mu_p, \Sigma)` and :math:`N(\mu_q, \Sigma)`, :math:`\Sigma = \operatorname{diag}(\text{std}^2)`.
+    r"""Exact TV between :math:`N(\mu_p, \Sigma)` and :math:`N(\mu_q, \Sigma)`,
+    :math:`\Sigma = \operatorname{diag}(\text{std}^2)`.
 
     Along the whitened line joining the means the two densities are 1-D Gaussians at
     distance :math:`\Delta = \|(\mu_p-\mu_q)/\text{std}\|` with unit variance (the orthogonal
@@ -90,7 +103,7 @@ def gaussian_tv(mu_p, mu_q, std) -> np.ndarray:
     >>> round(float(gaussian_tv([0.0], [0.0], [1.0])), 12)
     0.0
     """
-    mu_p, mu_q, std = _gaussian_args(mu_p, mu_q, std)
+    mu_p, mu_q, std = _gaussian_args(mu_p, mu_q, std=std)
     delta = np.sqrt((((mu_p - mu_q) / std) ** 2).sum(axis=-1))
     return 2.0 * ndtr(delta / 2.0) - 1.0
 
@@ -102,8 +115,7 @@ def gaussian_tv_mc(mu_p, std_p, mu_q, std_q, n_samples: int = 10_000, rng=None):
     quantity in [0, 1], so the sample mean is unbiased with standard error at most
     :math:`1/(2\sqrt n)`.  Returns ``(estimate, standard_error)``, each of shape (...).
     """
-    mu_p, mu_q, std_p = _gaussian_args(mu_p, mu_q, std_p)
-    std_q = _gaussian_args(mu_p, mu_q, std_q)[2]
+    mu_p, mu_q, std_p, std_q = _gaussian_args(mu_p, mu_q, std_p=std_p, std_q=std_q)
     n_samples = check_int("n_samples", n_samples, low=2)
     g = as_generator(rng)
     shape = np.broadcast_shapes(mu_p.shape, mu_q.shape, std_p.shape, std_q.shape)
@@ -131,7 +143,8 @@ def _policy(name, pi):
 
 
 def policy_distance(pi_i, pi_j, rho=None) -> float:
-    r"""Eq. (14): :math:`\sum_s \rho(s) D_{TV}(\pi_i(s), \pi_j(s))`; ``rho=None`` averages the rows (a state sample).
+    r"""Eq. (14): :math:`\sum_s \rho(s) D_{TV}(\pi_i(s), \pi_j(s))`; ``rho=None`` averages the rows
+    (a state sample).
 
     ``pi_i`` and ``pi_j`` have the same shape (S, A); ``rho`` (S,) is a distribution.
     """
@@ -157,14 +170,18 @@ def uniqueness(pi, references, rho=None) -> float:
         refs = refs[None]
     elif refs.ndim != 3 or refs.shape[1:] != pi.shape:
         raise ValueError(f"references must be one policy of pi's shape {pi.shape}, a stack of shape "
-                         f"(n_refs, {pi.shape[0]}, {pi.shape[1]}) or a list of such policies; got shape {refs.shape}")
+                         f"(n_refs, {pi.shape[0]}, {pi.shape[1]}) or a list of such policies; "
+                         f"got shape {refs.shape}")
     if len(refs) == 0:
         raise ValueError("uniqueness needs at least one reference policy; the reference set is empty")
     return min(policy_distance(pi, ref, rho) for ref in refs)
 
 
 def visitation_distribution(mdp: FiniteMDP, pi, mu0, horizon: int) -> np.ndarray:
-    r""":math:`\rho_\theta(s) = \frac1T\sum_{t=0}^{T-1}\Pr(s_t = s)` — the state distribution of Theorem 4.3; shape (S,)."""
+    r""":math:`\rho_\theta(s) = \frac1T\sum_{t=0}^{T-1}\Pr(s_t = s)`, the state distribution of Theorem 4.3.
+
+    Returns shape (S,).
+    """
     if not isinstance(mdp, FiniteMDP):
         raise ArgumentTypeError(f"mdp must be a FiniteMDP; got {type(mdp).__name__}")
     horizon = check_int("horizon", horizon)
@@ -185,14 +202,15 @@ def trajectory_distance(states, pi, pi_ref) -> np.ndarray:
 
     ``states`` (..., T) are the first T states of trajectories generated by ``pi``; the
     result (...) has expectation :math:`\bar D^{\rho_\theta}_{TV}` with :math:`\rho_\theta` from
-    :func:`visitation_distribution`, since :math:`\mathbb E\,\frac1T\sum_t f(s_t) = \sum_s \rho_\theta(s) f(s)`.
+    :func:`visitation_distribution`, since
+    :math:`\mathbb E\,\frac1T\sum_t f(s_t) = \sum_s \rho_\theta(s) f(s)`.
     """
     pi, pi_ref = _policy("pi", pi), _policy("pi_ref", pi_ref)
     if pi.shape != pi_ref.shape:
         raise ValueError(f"pi and pi_ref must have the same shape (S, A); got {pi.shape} and {pi_ref.shape}")
     per_state = tv_distance(pi, pi_ref)
     if np.ndim(states) < 1 or np.shape(states)[-1] < 1:
-        raise ValueError(f"states must be an integer array with a last axis of time steps (T >= 1); got shape "
-                         f"{np.shape(states)}")
+        raise ValueError(f"states must be an integer array with a last axis of time steps (T >= 1); "
+                         f"got shape {np.shape(states)}")
     states = check_index("states", states, len(per_state))
     return per_state[states].mean(axis=-1)

@@ -30,6 +30,11 @@ checks each of these; tests in ``tests/test_ou.py``.
 The Euler–Maruyama recursion :math:`s_{k+1} = (1 - \epsilon\Delta t) s_k + \dots` is stable only
 for :math:`\epsilon\Delta t < 2` (the factor's modulus below 1); :func:`simulate_ou` and
 :func:`hitting_times_monitored` refuse larger steps.
+
+**Arguments.** The process parameters ``s0``, ``g``, ``eps``, ``sigma``, ``dt`` are scalars
+(finite reals; ``eps >= 0`` for a simulation -- 0 is Brownian motion -- and ``eps > 0`` where
+the normalisation divides by it; ``sigma, dt > 0``); they do not broadcast.  Times ``t`` and
+probabilities ``q`` are arrays of any shape (the functions are vectorised over them).
 """
 from __future__ import annotations
 
@@ -39,14 +44,15 @@ from scipy import integrate, special
 from ._checks import check_array, check_int, check_real
 from .rng import as_generator
 
-__all__ = ["simulate_ou", "first_hitting_times", "hitting_times_monitored", "normalise", "fht_density", "fht_cdf", "fht_quantile", "mean_fht",
-           "mean_fht_original", "fht_density_original"]
+__all__ = ["simulate_ou", "first_hitting_times", "hitting_times_monitored", "normalise", "fht_density",
+           "fht_cdf", "fht_quantile", "mean_fht", "mean_fht_original", "fht_density_original"]
 
 
-def _positive(name, x):
-    x = check_array(name, x, finite=False)
-    if not np.all(np.isfinite(x)) or np.any(x <= 0):
-        raise ValueError(f"{name} must be positive and finite; got {x if x.ndim == 0 else x[(~np.isfinite(x)) | (x <= 0)][:3]}")
+def _positive(name, x) -> float:
+    """A positive finite real scalar, or an error naming it."""
+    x = check_real(name, x)
+    if not x > 0:
+        raise ValueError(f"{name} must be positive and finite; got {x!r}")
     return x
 
 
@@ -56,7 +62,7 @@ def _euler_maruyama(s0, g, eps, sigma, dt, n_steps, n_paths):
     eps = check_real("eps", eps)
     if eps < 0:
         raise ValueError(f"eps (goal awareness) must be >= 0; got {eps}")
-    sigma, dt = float(_positive("sigma", check_real("sigma", sigma))), float(_positive("dt", check_real("dt", dt)))
+    sigma, dt = _positive("sigma", sigma), _positive("dt", dt)
     if not eps * dt < 2:
         raise ValueError(f"eps * dt must be < 2 for the Euler-Maruyama recursion to be stable "
                          f"(|1 - eps dt| < 1); got eps * dt = {eps * dt:g}: reduce dt below {2 / eps:g}")
@@ -66,7 +72,8 @@ def _euler_maruyama(s0, g, eps, sigma, dt, n_steps, n_paths):
 def simulate_ou(s0, g, eps, sigma, *, dt: float, n_steps: int, n_paths: int = 1, rng=None) -> np.ndarray:
     """Euler–Maruyama paths of eq. (5), all paths in one array computation.
 
-    :math:`s_{k+1} = s_k + \\epsilon(g - s_k)\\,\\Delta t + \\sigma\\sqrt{\\Delta t}\\,\\xi_k`, :math:`\\xi_k \\sim N(0,1)`.
+    :math:`s_{k+1} = s_k + \\epsilon(g - s_k)\\,\\Delta t + \\sigma\\sqrt{\\Delta t}\\,\\xi_k`,
+    :math:`\\xi_k \\sim N(0,1)`.
 
     Returns
     -------
@@ -84,21 +91,24 @@ def simulate_ou(s0, g, eps, sigma, *, dt: float, n_steps: int, n_paths: int = 1,
 
 
 def first_hitting_times(paths, g, dt: float) -> np.ndarray:
-    """First time each path is at or below ``g`` (monitored at the grid times), ``inf`` if never; shape (n_paths,).
+    """First time each path is at or below ``g`` (monitored at the grid times); shape (n_paths,).
+
+    ``inf`` where a path never gets there.
 
     Monitoring only at multiples of ``dt`` misses crossings between grid points, so this
     overestimates :math:`\\tau`; the bias shrinks like :math:`\\sqrt{\\Delta t}`.
     """
     paths = check_array("paths", paths, shape=(None, None))
     g = check_real("g", g)
-    dt = float(_positive("dt", check_real("dt", dt)))
+    dt = _positive("dt", dt)
     below = paths[:, 1:] <= g
     hit = below.any(axis=1)
     first = np.argmax(below, axis=1) + 1
     return np.where(hit, first * dt, np.inf)
 
 
-def hitting_times_monitored(s0, g, eps, sigma, *, dt: float, n_steps: int, n_paths: int, strides=(1,), rng=None):
+def hitting_times_monitored(s0, g, eps, sigma, *, dt: float, n_steps: int, n_paths: int, strides=(1,),
+                            rng=None):
     """First hitting times of one set of Euler–Maruyama paths, monitored every ``stride`` steps.
 
     The paths are simulated once at step ``dt`` and never stored; for each stride ``m`` the
@@ -132,18 +142,33 @@ def hitting_times_monitored(s0, g, eps, sigma, *, dt: float, n_steps: int, n_pat
 
 
 def normalise(s0, g, eps, sigma):
-    """Eq. (8): the normalised start :math:`\\tilde s_0 = \\sqrt{2\\epsilon}(s_0 - g)/\\sigma` and time scale :math:`1/\\epsilon`."""
+    """Eq. (8): the normalised start :math:`\\tilde s_0 = \\sqrt{2\\epsilon}(s_0 - g)/\\sigma` and time scale
+    :math:`1/\\epsilon`.
+
+    Scalars in, ``(x, scale)`` out (NumPy floats).
+    """
     eps = _positive("eps", eps)
     sigma = _positive("sigma", sigma)
-    s0, g = check_array("s0", s0), check_array("g", g)
-    return np.sqrt(2 * eps) * (s0 - g) / sigma, 1.0 / eps
+    s0, g = check_real("s0", s0), check_real("g", g)
+    return np.sqrt(2 * eps) * np.float64(s0 - g) / sigma, np.float64(1.0) / eps
 
 
-def _check_x(x):
-    x = check_array("s0", x, finite=False)
-    if np.any(~np.isfinite(x)) or np.any(x <= 0):
-        raise ValueError("the normalised start s0 must be positive and finite (the process starts above the goal)")
+def _check_x(x) -> float:
+    """The normalised start: a positive finite scalar."""
+    x = np.float64(check_real("s0", x))        # NumPy semantics: x ** 2 overflows to inf, not OverflowError
+    if not x > 0:
+        raise ValueError(f"the normalised start s0 must be positive and finite (the process starts above "
+                         f"the goal); got s0 = {x!r}")
     return x
+
+
+def _start_above_goal(s0, g, eps, sigma):
+    """:func:`normalise` for the ``*_original`` functions: ``s0 > g`` required, named in the message."""
+    x, scale = normalise(s0, g, eps, sigma)
+    if not (x > 0 and np.isfinite(x)):
+        raise ValueError(f"s0 must lie above the goal g with a finite normalised start "
+                         f"sqrt(2 eps) (s0 - g) / sigma; got s0 = {s0!r}, g = {g!r} (normalised start {x!r})")
+    return x, scale
 
 
 def _times(t):
@@ -158,19 +183,24 @@ def fht_density(t, s0):
     """Density of the normalised first hitting time (eq. 10, with the minus sign), vectorised.
 
     Evaluated in log space with ``expm1`` so it neither overflows nor loses precision for
-    small or large ``t`` and ``s0``; ``t <= 0`` gives 0.
+    small or large ``t`` and ``s0``; ``t`` any array (``t <= 0`` and ``+inf`` give 0), ``s0`` a scalar.
     """
     x = _check_x(s0)
     t = _times(t)
     tt = np.where(t > 0, t, 1.0)
     one_minus = -np.expm1(-2 * tt)                        # 1 - e^{-2t}
     ratio = np.exp(-2 * tt) / one_minus                   # e^{-2t}/(1 - e^{-2t}), no overflow for large t
-    log_p = 0.5 * np.log(2 / np.pi) + np.log(x) - tt - 1.5 * np.log(one_minus) - x ** 2 * ratio / 2
+    with np.errstate(over="ignore"):                      # x ** 2 = inf for a huge start: density 0
+        log_p = 0.5 * np.log(2 / np.pi) + np.log(x) - tt - 1.5 * np.log(one_minus) - x ** 2 * ratio / 2
     return np.where(t > 0, np.exp(log_p), 0.0)
 
 
 def fht_cdf(t, s0):
-    """:math:`\\Pr\\{\\tilde\\tau \\le t\\} = \\operatorname{erfc}\\big(x / \\sqrt{2(e^{2t}-1)}\\big)` (time-changed Brownian motion)."""
+    """:math:`\\Pr\\{\\tilde\\tau \\le t\\} = \\operatorname{erfc}\\big(x / \\sqrt{2(e^{2t}-1)}\\big)`
+    (a time-changed Brownian motion).
+
+    ``t`` any array (``t <= 0`` gives 0, ``+inf`` gives 1); ``s0`` a scalar.
+    """
     x = _check_x(s0)
     t = _times(t)
     tt = np.where(t > 0, t, 1.0)
@@ -179,7 +209,7 @@ def fht_cdf(t, s0):
 
 
 def fht_quantile(q, s0):
-    r"""The ``q``-quantile of the normalised first hitting time, the inverse of :func:`fht_cdf`.
+    r"""The ``q``-quantile (array) of the normalised first hitting time, the inverse of :func:`fht_cdf`.
 
     Solving :math:`\operatorname{erfc}\big(x e^{-t}/\sqrt{2(1 - e^{-2t})}\big) = q` for :math:`t`:
     with :math:`z = \operatorname{erfc}^{-1}(q)`, :math:`t_q = \tfrac12\ln\big(1 + x^2/(2z^2)\big)`
@@ -191,23 +221,30 @@ def fht_quantile(q, s0):
     if np.any(~(q > 0)) or np.any(~(q < 1)):
         raise ValueError("q must lie strictly between 0 and 1")
     z = special.erfcinv(q)
-    return 0.5 * np.log1p(x ** 2 / (2 * z ** 2))
+    with np.errstate(over="ignore"):
+        y = x ** 2 / (2 * z ** 2)
+    big = ~np.isfinite(y)                       # x^2 overflowed: ln(1 + y) = ln y to double precision
+    small_branch = 0.5 * np.log1p(np.where(big, 0.0, y))
+    return np.where(big, np.log(x) - np.log(z) - 0.5 * np.log(2.0), small_branch)[()]
 
 
 def mean_fht(s0):
-    """Eq. (11), :math:`E[\\tilde\\tau] = \\sqrt{\\pi/2}\\int_0^{x}\\operatorname{erfcx}(y/\\sqrt2)\\,dy`, vectorised over ``s0``."""
+    """Eq. (11), :math:`E[\\tilde\\tau] = \\sqrt{\\pi/2}\\int_0^{x}\\operatorname{erfcx}(y/\\sqrt2)\\,dy`.
+
+    ``s0`` (the normalised start ``x``) a scalar ``> 0``.
+    """
     x = _check_x(s0)
-    f = np.vectorize(lambda b: integrate.quad(lambda y: special.erfcx(y / np.sqrt(2)), 0.0, b, limit=200)[0])
-    return np.sqrt(np.pi / 2) * f(x)
+    return np.sqrt(np.pi / 2) * np.float64(integrate.quad(lambda y: special.erfcx(y / np.sqrt(2)), 0.0, x,
+                                                           limit=200)[0])
 
 
 def mean_fht_original(s0, g, eps, sigma):
-    """Mean hitting time of the goal in the original units of eq. (5): :math:`E[\\tau] = E[\\tilde\\tau]/\\epsilon`."""
-    x, scale = normalise(s0, g, eps, sigma)
+    """Mean hitting time of the goal in the units of eq. (5): :math:`E[\\tau] = E[\\tilde\\tau]/\\epsilon`."""
+    x, scale = _start_above_goal(s0, g, eps, sigma)
     return mean_fht(x) * scale
 
 
 def fht_density_original(t, s0, g, eps, sigma):
     """Density of :math:`\\tau` in original units: :math:`\\epsilon\\, p(\\epsilon t)`."""
-    x, scale = normalise(s0, g, eps, sigma)
+    x, scale = _start_above_goal(s0, g, eps, sigma)
     return fht_density(_times(t) / scale, x) / scale

@@ -40,8 +40,8 @@ from ._checks import (DIVERGENCE_LIMIT, ArgumentTypeError, check_array, check_bo
 from .diversity import tv_distance
 from .sampling import softmax
 
-__all__ = ["wsr_direction", "penalty_direction", "tnb_direction", "feasible_direction_lp", "barrier_direction",
-           "interior_step", "BanditToy", "ascend"]
+__all__ = ["wsr_direction", "penalty_direction", "tnb_direction", "feasible_direction_lp",
+           "barrier_direction", "interior_step", "BanditToy", "ascend"]
 
 
 def _grads(grad_f, grad_g):
@@ -114,7 +114,8 @@ def tnb_direction(grad_f, grad_g, *, as_printed: bool = False, check: bool = Tru
 
 
 def feasible_direction_lp(grad_f, grad_g, active: bool = True):
-    r"""Solve the LP (22): maximise :math:`\eta` s.t. :math:`\nabla f^T p \ge \eta`, (if ``active``) :math:`\nabla g^T p \ge \eta`, :math:`-1 \le p_j \le 1`, :math:`\eta \ge 0`.
+    r"""Solve the LP (22): maximise :math:`\eta` s.t. :math:`\nabla f^T p \ge \eta`,
+    (if ``active``) :math:`\nabla g^T p \ge \eta`, :math:`-1 \le p_j \le 1`, :math:`\eta \ge 0`.
 
     Returns ``(eta, p)``.  :math:`\eta^* > 0` certifies a direction satisfying (18) strictly
     (the LP states the strict inequalities of (21) as non-strict ones; they hold strictly
@@ -132,13 +133,13 @@ def feasible_direction_lp(grad_f, grad_g, active: bool = True):
 
 
 def barrier_direction(grad_f, grad_g, g_value: float, alpha: float, *, check: bool = True) -> np.ndarray:
-    r"""Gradient of the barrier objective (24), simplified to :math:`f + \alpha\log g`; needs ``g_value > 0``."""
+    r"""Gradient of the barrier objective (24), simplified to :math:`f + \alpha\log g`; ``g_value > 0``."""
     if check:
         grad_f, grad_g = _grads(grad_f, grad_g)
         g_value = check_real("g_value", g_value)
         if not g_value > 0:
-            raise ValueError(f"g_value must be > 0 (the log barrier is defined only inside the feasible region); "
-                             f"got g_value = {g_value}")
+            raise ValueError(f"g_value must be > 0 (the log barrier is defined only inside the feasible "
+                             f"region); got g_value = {g_value}")
         alpha = check_real("alpha", alpha, low=0, low_open=True)
     return grad_f + alpha / g_value * grad_g
 
@@ -169,7 +170,8 @@ class BanditToy:
         """``theta`` as a finite array of shape (..., 2) (exactly (2,) if ``point``)."""
         theta = check_array(name, theta)
         if (theta.shape != (2,)) if point else (theta.ndim < 1 or theta.shape[-1] != 2):
-            raise ValueError(f"{name} must have shape {'(2,)' if point else '(..., 2)'}; got shape {theta.shape}")
+            raise ValueError(f"{name} must have shape {'(2,)' if point else '(..., 2)'}; "
+                             f"got shape {theta.shape}")
         return theta
 
     def policy(self, theta) -> np.ndarray:
@@ -183,7 +185,7 @@ class BanditToy:
         return self.policy(theta) @ self.rewards - 0.5 * self.weight_decay * (theta ** 2).sum(axis=-1)
 
     def g(self, theta):
-        """The constraint :math:`D_{TV}(\\pi_\\theta, \\pi_{ref}) - r_0`, shape (...) for ``theta`` (..., 2)."""
+        """The constraint :math:`D_{TV}(\\pi_\\theta, \\pi_{ref}) - r_0`, shape (...), ``theta`` (..., 2)."""
         return tv_distance(self.policy(theta), self.reference) - self.r0
 
     def _g(self, theta):
@@ -245,10 +247,11 @@ def interior_step(problem: BanditToy, theta, lr: float, alpha: float, max_halvin
         lr = check_real("lr", lr, low=0, low_open=True)
         alpha = check_real("alpha", alpha, low=0, low_open=True)
         max_halvings = check_int("max_halvings", max_halvings, low=1)
-    u, v, gv = problem._state(theta)                 # step 1 (g and its gradients, the floats of g, grad_f, grad_g)
+    u, v, gv = problem._state(theta)                 # step 1 (the floats of grad_f, grad_g and g)
     gv = float(gv)
     if not gv > 0:
-        raise ValueError(f"theta must be strictly inside the feasible region (g > 0) for interior_step; got g = {gv}")
+        raise ValueError(f"theta must be strictly inside the feasible region (g > 0) for interior_step; "
+                         f"got g = {gv}")
     step = lr * barrier_direction(u, v, gv, alpha, check=False)                 # step 2
     for _ in range(max_halvings):                    # step 3
         if problem._g(theta + step) > 0:
@@ -267,9 +270,11 @@ def ascend(problem: BanditToy, method: str, theta0, n_steps: int = 400, lr: floa
     :math:`\epsilon`-active, :math:`g <` ``active_tol``, the usual reading of "if g = 0" in
     feasible-direction methods, and the task gradient otherwise (so ``"tnb"`` is a
     feasible-direction method with the TNB bisector as its direction, not the talk's TNB,
-    which applies the bisector at every step as :func:`course_lib.ppo.train_ppo` does) — ``"barrier"`` (eq. 24 with a
-    fixed ``alpha``) or ``"ipd"`` (:func:`interior_step`, the barrier with
+    which applies the bisector at every step as :func:`course_lib.ppo.train_ppo` does) —
+    ``"barrier"`` (eq. 24 with a fixed ``alpha``) or ``"ipd"`` (:func:`interior_step`, the barrier with
     :math:`\alpha_k = \alpha\,\text{decay}^k \to 0`, never leaving the feasible region).
+    ``active_tol`` is any real number or ``±inf`` (``inf``: the constraint is always treated
+    as active, ``-inf``: never -- plain task ascent); ``n_steps = 0`` returns ``[theta0]``.
     """
     if not isinstance(problem, BanditToy):
         raise ArgumentTypeError(f"problem must be a BanditToy; got {type(problem).__name__}")
@@ -279,7 +284,8 @@ def ascend(problem: BanditToy, method: str, theta0, n_steps: int = 400, lr: floa
     lr = check_real("lr", lr, low=0, low_open=True)
     alpha = check_real("alpha", alpha, low=0, high=1 if method in ("wsr", "penalty") else None, low_open=True)
     decay = check_real("decay", decay, low=0, high=1, low_open=True)
-    if isinstance(active_tol, (bool, np.bool_)) or not isinstance(active_tol, numbers.Real) or np.isnan(active_tol):
+    if (isinstance(active_tol, (bool, np.bool_)) or not isinstance(active_tol, numbers.Real)
+            or np.isnan(active_tol)):
         raise ArgumentTypeError(f"active_tol must be a real number (inf allowed); got {active_tol!r}")
     path = [theta.copy()]
     for k in range(n_steps):                         # arguments checked above: the loop runs unchecked
@@ -301,7 +307,8 @@ def ascend(problem: BanditToy, method: str, theta0, n_steps: int = 400, lr: floa
             else:
                 d = barrier_direction(u, v, max(gv, 1e-12), alpha, check=False)
             theta = theta + lr * d
-        if not np.abs(theta).max() <= DIVERGENCE_LIMIT:      # cheap; False for NaN too
-            check_finite_state(theta[None], step=k, learner=f"ascend ({method})", cause="reduce the step size lr")
+        if not theta @ theta <= DIVERGENCE_LIMIT ** 2:        # cheap; False for NaN and inf too
+            check_finite_state(theta[None], step=k, learner=f"ascend ({method})",
+                               cause="reduce the step size lr")
         path.append(theta.copy())
     return np.array(path)

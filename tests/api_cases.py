@@ -115,10 +115,13 @@ N_CELLS = 6   # SMALL_MAP has 6 free cells
 
 # --- course_lib.diversity ----------------------------------------------------------------------
 
-c("diversity.tv_distance", lambda: dict(p=pi(), q=pi()[::-1].copy()), dist=("p", "q"))
-c("diversity.gaussian_tv", lambda: dict(mu_p=np.zeros(2), mu_q=np.ones(2), std=0.5), ranges={"std": (0, None, True, False)})
+# leading axes broadcast by design (shapes (..., A) -> (...), documented): shapes free, the last axis checked
+c("diversity.tv_distance", lambda: dict(p=pi(), q=pi()[::-1].copy()), dist=("p", "q"), free=("p", "q"))
+c("diversity.gaussian_tv", lambda: dict(mu_p=np.zeros(2), mu_q=np.ones(2), std=0.5), ranges={"std": (0, None, True, False)},
+  free=("mu_p", "mu_q"))
 c("diversity.gaussian_tv_mc", lambda: dict(mu_p=np.zeros(2), std_p=np.ones(2), mu_q=np.ones(2), std_q=np.ones(2),
-                                           n_samples=50, rng=0), nonneg=("std_p", "std_q"))
+                                           n_samples=50, rng=0), nonneg=("std_p", "std_q"),
+  free=("mu_p", "std_p", "mu_q", "std_q"))   # leading axes broadcast, a std may be a scalar (documented)
 c("diversity.policy_distance", lambda: dict(pi_i=pi(), pi_j=pi()[::-1].copy(), rho=mu0()), dist=("pi_i", "pi_j", "rho"))
 c("diversity.uniqueness", lambda: dict(pi=pi(), references=[pi()[::-1].copy()], rho=mu0()), dist=("pi", "rho"),
   kinds={"references": "object"})
@@ -620,21 +623,27 @@ c("npga.SoftmaxNetwork.check_finite", lambda: dict(step=3), obj=snet, low={"step
 
 OU = dict(s0=1.0, g=0.0, eps=1.0, sigma=0.5)
 OU_R = {"s0": (None, None, False, False), "g": (None, None, False, False), "eps": (0, None, True, False)}
-c("ou.simulate_ou", lambda: dict(OU, dt=0.01, n_steps=5, n_paths=2, rng=0), ranges=OU_R)
+# a simulation allows eps = 0 (Brownian motion, documented in ou's module docstring); the normalisation divides by it
+OU_SIM_R = dict(OU_R, eps=(0, None, False, False))
+c("ou.simulate_ou", lambda: dict(OU, dt=0.01, n_steps=5, n_paths=2, rng=0), ranges=OU_SIM_R)
+# hitting times are inf where a path never hits (documented): g = -1e300 and dt = 1e300 legitimately give inf
+# (the valid call's second path already returns inf), so g and dt are not corrupted; check_real guards both
 c("ou.first_hitting_times", lambda: dict(paths=np.array([[1.0, 0.5, -0.1], [1.0, 1.1, 1.2]]), g=0.0, dt=0.01),
-  free=("paths",))
-c("ou.hitting_times_monitored", lambda: dict(OU, dt=0.01, n_steps=5, n_paths=2, strides=(1, 2), rng=0), ranges=OU_R,
-  kinds={"strides": "array"}, free=("strides",))
+  free=("paths",), skip=("g", "dt"))
+# s0 = 1e300, g = -1e300, sigma = 1e300 legitimately give "never hit" (inf, documented); validated by check_real
+c("ou.hitting_times_monitored", lambda: dict(OU, dt=0.01, n_steps=5, n_paths=2, strides=(1, 2), rng=0),
+  ranges=OU_SIM_R, kinds={"strides": "array"}, free=("strides",), skip=("s0", "g", "sigma"))
 c("ou.normalise", lambda: dict(OU), ranges=OU_R)
-c("ou.fht_density", lambda: dict(t=np.array([0.5, 1.0]), s0=1.0), free=("t",), nonneg=("t",),
+# t is any time, +-inf and t <= 0 included (density 0, cdf 0 or 1 there: documented); NaN is refused (test_ou.py)
+c("ou.fht_density", lambda: dict(t=np.array([0.5, 1.0]), s0=1.0), skip=("t",),
   ranges={"s0": (0, None, True, False)})
-c("ou.fht_cdf", lambda: dict(t=np.array([0.5, 1.0]), s0=1.0), free=("t",), nonneg=("t",),
+c("ou.fht_cdf", lambda: dict(t=np.array([0.5, 1.0]), s0=1.0), skip=("t",),
   ranges={"s0": (0, None, True, False)})
 c("ou.fht_quantile", lambda: dict(q=np.array([0.2, 0.5]), s0=1.0), free=("q",), ranges={"s0": (0, None, True, False)},
   nonneg=("q",))
 c("ou.mean_fht", lambda: dict(s0=1.0), ranges={"s0": (0, None, True, False)})
 c("ou.mean_fht_original", lambda: dict(OU), ranges=OU_R)
-c("ou.fht_density_original", lambda: dict(OU, t=np.array([0.5, 1.0])), ranges=OU_R, free=("t",), nonneg=("t",))
+c("ou.fht_density_original", lambda: dict(OU, t=np.array([0.5, 1.0])), ranges=OU_R, skip=("t",))
 
 # --- course_lib.pg -----------------------------------------------------------------------------
 
@@ -729,7 +738,7 @@ def rollout():
 
 OBS = lambda: np.array([[0.1, 0.2], [-0.3, 0.4]])  # noqa: E731
 c("ppo.GaussianPolicy", lambda: dict(n_obs=2, n_act=2, n_hidden=4, log_std=0.0, rng=0),
-  ranges={"log_std": (None, None, False, False)})
+  ranges={"log_std": (-20, 20, False, False)})
 c("ppo.GaussianPolicy.mean", lambda: dict(obs=OBS()), obj=gpolicy_c)
 c("ppo.GaussianPolicy.log_prob", lambda: dict(obs=OBS(), act=np.array([[0.0, 0.1], [0.2, -0.1]])), obj=gpolicy_c)
 c("ppo.GaussianPolicy.sample", lambda: dict(obs=OBS(), rng=0), obj=gpolicy_c)
@@ -780,8 +789,8 @@ c("ppo.value_grads", lambda: dict(vnet=vnet(), obs=OBS(), returns=np.array([1.0,
 c("ppo.train_ppo", lambda: dict(n_iters=1, method="ppo", references=(), alpha=0.5, r0=0.3, n_envs=2, max_steps=4,
                                 n_hidden=4, lr=3e-3, epochs=1, minibatch=4, gamma=0.99, lam=0.95, clip=0.2,
                                 metric_std=0.3, batch_env=None, log_std=0.0, min_log_std=-1.0, rng=0, progress=None),
-  kinds={"references": "skip"}, ranges={"alpha": (0, 1, False, False), "log_std": (None, None, False, False),
-                                       "min_log_std": (None, None, False, False), "r0": (0, 1, False, False)})
+  kinds={"references": "skip"}, ranges={"alpha": (0, 1, False, False), "log_std": (-20, 20, False, False),
+                                       "min_log_std": (-20, 20, False, False), "r0": (0, 1, False, False)})
 c("ppo.intrinsic_reward", lambda: dict(policy=gpolicy_c(), references=[gpolicy_c()], obs=OBS(), metric_std=0.3),
   kinds={"references": "object"})
 
@@ -912,11 +921,13 @@ c("social.interior_step", lambda: dict(problem=toy(), theta=np.zeros(2), lr=0.5,
 c("social.BanditToy", lambda: dict(rewards=(1.0, 0.8, 0.0), reference_logits=(4.0, 0.0, 0.0), r0=0.5,
                                    weight_decay=0.01), ranges={"r0": (0, 1, False, False),
                                                                "weight_decay": (0, None, False, False)})
-for _m in ("policy", "f", "g", "grad_f", "grad_g"):
-    c(f"social.BanditToy.{_m}", lambda: dict(theta=np.array([0.1, -0.1])), obj=toy)
+for _m in ("policy", "f", "g", "grad_f", "grad_g"):      # policy, f, g are vectorised over theta (..., 2): free
+    c(f"social.BanditToy.{_m}", lambda: dict(theta=np.array([0.1, -0.1])), obj=toy,
+      free=("theta",) if _m in ("policy", "f", "g") else ())
 c("social.ascend", lambda: dict(problem=toy(), method="wsr", theta0=np.zeros(2), n_steps=3, lr=2.0, alpha=0.5,
-                                decay=0.98, active_tol=0.02), ranges={"alpha": (0, 1, False, False),
-                                                                      "active_tol": (0, None, False, False)})
+                                decay=0.98, active_tol=0.02), ranges={"alpha": (0, 1, False, False)},
+  low={"n_steps": 0},          # n_steps = 0: the path [theta0] (documented)
+  skip=("active_tol",))        # any real or +-inf is valid (+inf: always active, -inf: never; test_social.py)
 
 c("trajectory_uniqueness", lambda: dict(r_int=np.full((3, 2), 0.5), alive=np.ones((3, 2), dtype=bool)),
   kinds={"alive": "array"}, nonneg=("r_int",))
@@ -1026,8 +1037,8 @@ c("SoftmaxPolicy.batch_theta", lambda: dict(theta0=theta(), n_runs=3), obj=pol)
 c("ppo.PPOConfig", lambda: dict(n_iters=1, method="ppo", alpha=0.5, r0=0.3, n_envs=2, max_steps=4, n_hidden=4, lr=3e-3,
                                 epochs=1, minibatch=4, gamma=0.99, lam=0.95, clip=0.2, metric_std=0.3, log_std=0.0,
                                 min_log_std=-1.0),
-  ranges={"alpha": (0, 1, False, False), "log_std": (None, None, False, False),
-          "min_log_std": (None, None, False, False), "r0": (0, 1, False, False)})
+  ranges={"alpha": (0, 1, False, False), "log_std": (-20, 20, False, False),
+          "min_log_std": (-20, 20, False, False), "r0": (0, 1, False, False)})
 c("ppo.GaussianPolicy.log_prob_given_mean", lambda: dict(mu=np.zeros((2, 2)), act=np.zeros((2, 2))), obj=gpolicy_c)
 c("ppo.intrinsic_reward_of_means", lambda: dict(mu=np.zeros((2, 2)), references=[gpolicy_c()], obs=OBS(),
                                                 metric_std=0.3), kinds={"references": "object"})

@@ -87,8 +87,14 @@ def test_bad_inputs():
         dv.policy_distance(np.full((2, 2), 0.5), np.full((2, 2), 0.5), rho=[0.7, 0.7])
     with pytest.raises(ValueError, match="positive"):
         dv.gaussian_tv([0.0], [1.0], [0.0])
-    with pytest.raises(ValueError, match="broadcast"):
+    with pytest.raises(ValueError, match="same length d"):
         dv.gaussian_tv([0.0, 0.0], [1.0, 1.0, 1.0], [1.0])
+    with pytest.raises(ValueError, match="same length d"):       # a length-1 mean is not broadcast over d
+        dv.gaussian_tv([0.0], [1.0, 1.0], [1.0])
+    with pytest.raises(ValueError, match="std_q must be positive"):
+        dv.gaussian_tv_mc([0.0], [1.0], [0.0], [-1.0])
+    with pytest.raises(ValueError, match="std_p must broadcast"):
+        dv.gaussian_tv_mc([0.0, 0.0], [1.0, 1.0, 1.0], [0.0, 0.0], [1.0])
     with pytest.raises(ValueError, match="n_samples"):
         dv.gaussian_tv_mc([0.0], [1.0], [0.0], [1.0], n_samples=1)
     with pytest.raises(ValueError, match="states must be integer index"):

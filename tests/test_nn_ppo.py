@@ -191,3 +191,30 @@ def test_policy_rollout_and_gae_bad_inputs():
     with pytest.raises(ValueError, match="vector must have shape"):
         pol.net.set_flat(np.zeros(3))
 
+
+
+def test_arguments_are_named_and_log_std_is_bounded():
+    with pytest.raises(ValueError, match="n_obs"):
+        ppo.GaussianPolicy(0, 2, 4)
+    with pytest.raises(ValueError, match="out_scale"):
+        MLP(2, 3, 1, out_scale=0.0)                              # was accepted: an all-zero output layer
+    with pytest.raises(ValueError, match="log_std"):
+        ppo.PPOConfig(log_std=1e300)                             # was: "act must be finite" inside collect
+    with pytest.raises(ValueError, match="min_log_std"):
+        ppo.PPOConfig(min_log_std=1e300)                         # was: "diverged ...; reduce lr"
+    pol = ppo.GaussianPolicy(2, 2, 4, rng=0)
+    with pytest.raises(ValueError, match="mu must have shape"):
+        ppo.intrinsic_reward_of_means(np.zeros((2, 1)), [pol], np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="n_act"):
+        ppo.policy.check_references([pol], 2, 0)
+
+
+def test_check_false_gives_the_same_floats():
+    net = MLP(2, 5, 3, rng=0)
+    x = np.random.default_rng(1).standard_normal((4, 2))
+    y, h = net.forward(x)
+    y2, h2 = net.forward(x, check=False)
+    np.testing.assert_array_equal(y, y2)
+    dy = np.ones((4, 3))
+    g1, g2 = net.backward(x, h, dy), net.backward(x, h, dy, check=False)
+    assert all(np.array_equal(g1[k], g2[k]) for k in g1)

@@ -128,3 +128,15 @@ def test_the_stability_bound_is_where_the_recursion_blows_up():
     assert abs(1 - 2.02) ** 200 > 1e1                                   # what 2.02 would have given
     with pytest.raises(ValueError, match=r"reduce dt below 2"):
         ou.simulate_ou(1.0, 0.0, 1.0, 1.0, dt=2.02, n_steps=200, rng=0)
+
+
+def test_process_parameters_are_scalars_and_huge_starts_stay_finite():
+    with pytest.raises(TypeError, match="s0"):
+        ou.normalise(np.ones(3), 0.0, 1.0, 1.0)                 # was: broadcast silently
+    with pytest.raises(TypeError, match="s0"):
+        ou.fht_density(np.array([0.5, 1.0]), np.ones(3))        # was: numpy's broadcasting error
+    with pytest.raises(ValueError, match="g"):
+        ou.mean_fht_original(1.0, 2.0, 1.0, 1.0)                 # start below the goal: names s0 and g
+    assert np.all(np.isfinite(ou.fht_quantile(np.array([0.2, 0.5]), 1e300)))   # was inf (x ** 2 overflowed)
+    with pytest.raises(ValueError, match="t must not be NaN"):
+        ou.fht_cdf(np.array([np.nan]), 1.0)

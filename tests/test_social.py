@@ -129,3 +129,14 @@ def test_policy_uses_the_shared_softmax():
     from course_lib.sampling import softmax
     theta = np.array([[0.3, -1.2], [700.0, 0.0]])
     np.testing.assert_array_equal(so.BanditToy().policy(theta), softmax(np.column_stack([theta, np.zeros(2)])))
+
+
+def test_interior_step_needs_one_try_and_trajectory_uniqueness_refuses_negative_distances():
+    from course_lib.experiments.social import trajectory_uniqueness
+    toy = so.BanditToy()
+    with pytest.raises(ValueError, match="max_halvings"):
+        so.interior_step(toy, np.array([-1.0, 2.0]), 0.5, 0.5, max_halvings=0)   # was: returned theta unchanged
+    with pytest.raises(ValueError, match="g_value"):
+        so.barrier_direction([1.0, 0.0], [0.0, 1.0], -0.5, 0.5)
+    with pytest.raises(ValueError, match="r_int"):
+        trajectory_uniqueness(np.array([[-0.5, 0.5]]), np.ones((1, 2), dtype=bool))   # was: returned [0, 0.5]

@@ -33,8 +33,9 @@ class GymVectorBatch(BatchEnv):
     Auto-reset is ``DISABLED``: a copy whose episode ended stays ended until :meth:`reset`
     -- its last observation is repeated, its reward is 0 and its flags are ``False`` --
     while the others go on.  (Gymnasium's own ``DISABLED`` mode refuses to step an ended
-    copy, so behind the scenes an ended copy is restarted and its outputs are ignored.)  Observations are flattened to ``(num_envs, n_obs)`` floats;
-    actions ``(num_envs, n_act)`` are clipped to the action box.
+    copy, so behind the scenes an ended copy is restarted and its outputs are ignored.)
+    Observations are flattened to ``(num_envs, n_obs)`` floats; actions ``(num_envs, n_act)``
+    are clipped to the action box.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.DISABLED}
@@ -43,7 +44,12 @@ class GymVectorBatch(BatchEnv):
         if not isinstance(env_id, str):
             raise ArgumentTypeError(f"env_id must be a Gymnasium environment id (a str); got {env_id!r}")
         self.num_envs = check_int("n_envs", n_envs)
-        self.envs = gym.vector.SyncVectorEnv([lambda: gym.make(env_id, **make_kw) for _ in range(self.num_envs)],
+        try:
+            gym.spec(env_id)
+        except gym.error.Error as err:
+            raise ValueError(f"env_id must be a registered Gymnasium id; got {env_id!r} ({err})") from None
+        self.envs = gym.vector.SyncVectorEnv([lambda: gym.make(env_id, **make_kw)
+                                              for _ in range(self.num_envs)],
                                              autoreset_mode=AutoresetMode.DISABLED)
         if not isinstance(self.envs.single_action_space, spaces.Box):
             space = self.envs.single_action_space
@@ -72,18 +78,21 @@ class GymVectorBatch(BatchEnv):
             seed = check_int("seed", seed, low=0)
         obs, _ = self.envs.reset(seed=seed)
         self._sub_ended = np.zeros(self.num_envs, dtype=bool)
-        self.obs, self.done = obs.reshape(self.num_envs, -1).astype(float), np.zeros(self.num_envs, dtype=bool)
+        self.obs = obs.reshape(self.num_envs, -1).astype(float)
+        self.done = np.zeros(self.num_envs, dtype=bool)
         return self.obs.copy(), {}
 
     def step(self, actions):
-        """Step the copies with ``actions`` (num_envs, n_act); returns ``(obs, reward, terminated, truncated, {})``."""
+        """Step the copies with ``actions`` (num_envs, n_act); returns ``(obs, reward, terminated, truncated,
+        {})``."""
         self._require_reset(self.obs is not None)
         a = check_array("actions", actions)
         if a.shape != (self.num_envs, self.n_act):
             raise ValueError(f"actions must have shape ({self.num_envs}, {self.n_act}); got shape {a.shape}")
         if self._sub_ended.any():                          # Gymnasium steps no ended copy: restart, ignore it
             self.envs.reset(options={"reset_mask": self._sub_ended})
-        obs, r, term, trunc, _ = self.envs.step(np.clip(a, self.low, self.high).reshape(self.action_space.shape))
+        a = np.clip(a, self.low, self.high).reshape(self.action_space.shape)
+        obs, r, term, trunc, _ = self.envs.step(a)
         self._sub_ended = np.asarray(term, dtype=bool) | np.asarray(trunc, dtype=bool)
         obs = obs.reshape(self.num_envs, -1).astype(float)
         run = ~self.done

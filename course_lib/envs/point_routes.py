@@ -27,13 +27,15 @@ single environment :class:`PointRoutes` (a :class:`gymnasium.Env`) and the batch
 """
 from __future__ import annotations
 
+import numbers
+
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from .._checks import check_array, check_int, check_real
+from .._checks import ArgumentTypeError, check_array, check_int, check_real
 from ..rng import as_generator
 from .batched import BatchEnv
 from .episode import check_continuous_action, check_step
@@ -46,11 +48,12 @@ BOUND = 1.5
 
 
 def geodesic_distance(x, radius: float = 0.5) -> np.ndarray:
-    r"""Length of the shortest path from ``x`` (..., 2) to :data:`GOAL` that avoids the open disc; shape (...).
+    r"""Length of the shortest path from ``x`` (..., 2) to :data:`GOAL` avoiding the open disc; shape (...).
 
     If the straight segment misses the disc it is the Euclidean distance; otherwise the
     path is a tangent segment to the circle, an arc, and a tangent segment to the goal:
-    :math:`\sqrt{|x|^2-R^2} + \sqrt{|g|^2-R^2} + R(\angle(x, g) - \arccos\frac{R}{|x|} - \arccos\frac{R}{|g|})`.
+    :math:`\sqrt{|x|^2-R^2} + \sqrt{|g|^2-R^2}
+    + R(\angle(x, g) - \arccos\frac{R}{|x|} - \arccos\frac{R}{|g|})`.
     """
     x = _positions("x", x)
     radius = check_real("radius", radius, low=0, high=1, low_open=True, high_open=True)
@@ -142,7 +145,10 @@ class PointRoutes(gym.Env):
         self._x, self._t, self._ended = None, 0, False
 
     def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
+        """Start at :data:`START` + U[-0.05, 0.05]^2; ``seed`` None or an int >= 0; returns ``(obs, {})``."""
+        if seed is not None:
+            seed = check_int("seed", seed, low=0)
+        super().reset(seed=seed)                       # options are ignored (gymnasium's check_env passes {})
         self._x = START + self.np_random.uniform(-0.05, 0.05, 2)
         self._t, self._ended = 0, False
         return self._x.copy(), {}
@@ -202,8 +208,14 @@ class PointRoutesBatch(BatchEnv):
         as is (not copied), so the caller's stream advances.
         """
         if options is not None:
-            raise ValueError(f"options must be None (PointRoutesBatch takes no reset options); got {options!r}")
+            raise ValueError(f"options must be None (PointRoutesBatch takes no reset options); "
+                             f"got {options!r}")
         if seed is not None:
+            if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (numbers.Integral,
+                                                                            np.random.Generator)):
+                raise ArgumentTypeError(f"seed must be None, an int >= 0 or a numpy Generator; got {seed!r}")
+            if not isinstance(seed, np.random.Generator):
+                seed = check_int("seed", seed, low=0)
             self.rng = as_generator(seed)
         self.x = START + self.rng.uniform(-0.05, 0.05, (self.num_envs, 2))
         self._dist = _geodesic(self.x, self.kw["obstacle_radius"])
@@ -212,7 +224,7 @@ class PointRoutesBatch(BatchEnv):
         return self.x.copy(), {}
 
     def step(self, actions):
-        """Step every running copy with ``actions`` (num_envs, 2); returns the 5-tuple of the class docstring."""
+        """Step every running copy with ``actions`` (num_envs, 2); returns the class docstring's 5-tuple."""
         self._require_reset(self.x is not None)
         a = check_array("actions", actions)
         if a.shape != (self.num_envs, 2):

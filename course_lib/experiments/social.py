@@ -48,7 +48,8 @@ from ..rng import spawn_seeds
 
 __all__ = ["DEFAULT_METHODS", "trajectory_uniqueness", "evaluate", "uniqueness_experiment", "main"]
 
-DEFAULT_METHODS = (("PPO", "ppo", {}), ("WSR", "wsr", {"alpha": 0.95}), ("TNB", "tnb", {}), ("IPD", "ipd", {"r0": 0.5}))
+DEFAULT_METHODS = (("PPO", "ppo", {}), ("WSR", "wsr", {"alpha": 0.95}), ("TNB", "tnb", {}),
+                   ("IPD", "ipd", {"r0": 0.5}))
 """(label, method, keyword arguments) of the compared learners."""
 
 
@@ -61,7 +62,8 @@ def trajectory_uniqueness(r_int, alive) -> np.ndarray:
     Parameters
     ----------
     r_int : ndarray (T, N)
-        Per-state distance to the nearest reference at every step of ``N`` episodes.
+        Per-state distance to the nearest reference at every step of ``N`` episodes (a total
+        variation, in [0, 1]).
     alive : ndarray (T, N) of bool
         Whether episode ``i`` was still running at step ``t`` (True at ``t = 0``).
     """
@@ -69,6 +71,9 @@ def trajectory_uniqueness(r_int, alive) -> np.ndarray:
     if r_int.ndim != 2 or r_int.shape != alive.shape or alive.dtype != bool:
         raise ValueError(f"r_int and alive must be (T, N) arrays, alive boolean; got shapes {r_int.shape}, "
                          f"{alive.shape} and dtype {alive.dtype}")
+    if r_int.size and (r_int.min() < 0 or r_int.max() > 1):
+        raise ValueError(f"r_int must hold distances in [0, 1]; got values in [{r_int.min():g}, "
+                         f"{r_int.max():g}]")
     n_steps = alive.sum(axis=0)
     if np.any(n_steps == 0):
         raise ValueError("every episode must take at least one step (alive[0] must be True)")
@@ -99,8 +104,8 @@ def evaluate(policy, references, batch_env, max_steps: int, rng, metric_std: flo
 
 
 def uniqueness_experiment(*, n_refs: int = 1, n_seeds: int = 4, n_iters: int = 80, methods=DEFAULT_METHODS,
-                          max_steps: int = 30, n_eval: int = 32, make_env=None, rng=None, progress: bool = False,
-                          n_envs: int = 32, ppo_kw=None):
+                          max_steps: int = 30, n_eval: int = 32, make_env=None, rng=None,
+                          progress: bool = False, n_envs: int = 32, ppo_kw=None):
     """Run the comparison; returns a dict of arrays (methods x seeds) and the policies.
 
     Each PPO iteration collects ``n_envs`` episodes.  ``ppo_kw`` (a dict of
@@ -145,8 +150,8 @@ def uniqueness_experiment(*, n_refs: int = 1, n_seeds: int = 4, n_iters: int = 8
     if bar is not None:
         bar.close()
     if not uniq[0].mean() > 0:
-        raise ValueError(f"relative uniqueness divides by the mean uniqueness of {methods[0][0]}, which is 0; "
-                         "put a baseline that differs from the references first in methods")
+        raise ValueError(f"relative uniqueness divides by the mean uniqueness of {methods[0][0]}, which "
+                         "is 0; put a baseline that differs from the references first in methods")
     return {"labels": [lab for lab, _, _ in methods], "performance": perf, "uniqueness": uniq,
             "relative_uniqueness": uniq / uniq[0].mean(), "references": refs, "policies": policies}
 
@@ -167,7 +172,8 @@ def _check_methods(methods) -> tuple:
     try:
         methods = tuple(tuple(m) for m in methods)
     except TypeError:
-        raise ArgumentTypeError(f"methods must be a sequence of (label, method, settings); got {methods!r}") from None
+        raise ArgumentTypeError(f"methods must be a sequence of (label, method, settings); "
+                                f"got {methods!r}") from None
     if not methods:
         raise ValueError("methods must hold at least one (label, method, settings) triple; got none")
     for i, m in enumerate(methods):
@@ -180,7 +186,8 @@ def _check_methods(methods) -> tuple:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--env", default="PointRoutes", help="PointRoutes, or a Gymnasium id such as Hopper-v5")
+    parser.add_argument("--env", default="PointRoutes",
+                        help="PointRoutes, or a Gymnasium id such as Hopper-v5")
     parser.add_argument("--iters", type=int, default=80)
     parser.add_argument("--seeds", type=int, default=4)
     parser.add_argument("--refs", type=int, default=1)
@@ -197,10 +204,11 @@ def main(argv=None) -> int:
             print(f"cannot make {args.env!r}: {exc}\n(for MuJoCo tasks: pip install 'gymnasium[mujoco]')",
                   file=sys.stderr)
             return 2
-    out = uniqueness_experiment(n_refs=args.refs, n_seeds=args.seeds, n_iters=args.iters, max_steps=args.steps,
-                                make_env=make_env, rng=args.seed, progress=True)
+    out = uniqueness_experiment(n_refs=args.refs, n_seeds=args.seeds, n_iters=args.iters,
+                                max_steps=args.steps, make_env=make_env, rng=args.seed, progress=True)
     path = f"social_{args.env}.npz"
-    np.savez_compressed(path, labels=out["labels"], performance=out["performance"], uniqueness=out["uniqueness"])
+    np.savez_compressed(path, labels=out["labels"], performance=out["performance"],
+                        uniqueness=out["uniqueness"])
     for lab, p, u in zip(out["labels"], out["performance"], out["relative_uniqueness"]):
         print(f"{lab:>4}: return {p.mean():8.2f}   relative uniqueness {u.mean():.2f}")
     print(f"wrote {path}")

@@ -53,5 +53,5 @@ from .rollout import Rollout, collect
 from .train import PPOResult, train_ppo
 from .update import gae, ppo_update, surrogate_grads, value_grads
 
-__all__ = ["PPOConfig", "GaussianPolicy", "intrinsic_reward", "intrinsic_reward_of_means", "Rollout", "collect",
-           "gae", "surrogate_grads", "value_grads", "ppo_update", "train_ppo", "PPOResult"]
+__all__ = ["PPOConfig", "GaussianPolicy", "intrinsic_reward", "intrinsic_reward_of_means", "Rollout",
+           "collect", "gae", "surrogate_grads", "value_grads", "ppo_update", "train_ppo", "PPOResult"]

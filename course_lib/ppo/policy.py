@@ -20,7 +20,8 @@ from .._checks import ArgumentTypeError, check_array, check_int, check_real
 from ..nn import MLP
 from ..rng import as_generator
 
-__all__ = ["GaussianPolicy", "intrinsic_reward", "intrinsic_reward_of_means", "check_references", "LOG_STD_RANGE"]
+__all__ = ["GaussianPolicy", "intrinsic_reward", "intrinsic_reward_of_means", "check_references",
+           "LOG_STD_RANGE"]
 
 #: Allowed (initial and floor) log standard deviations: ``exp`` of them stays far from 0 and
 #: from overflow (std from 2e-9 to 5e8).
@@ -51,7 +52,8 @@ class GaussianPolicy:
 
     def __init__(self, n_obs: int = 2, n_act: int = 2, n_hidden: int = 32, *, log_std: float = 0.0,
                  rng=None):
-        n_obs, n_act, n_hidden = check_int("n_obs", n_obs), check_int("n_act", n_act), check_int("n_hidden", n_hidden)
+        n_obs, n_act = check_int("n_obs", n_obs), check_int("n_act", n_act)
+        n_hidden = check_int("n_hidden", n_hidden)
         log_std = check_real("log_std", log_std, low=LOG_STD_RANGE[0], high=LOG_STD_RANGE[1])
         self.net = MLP(n_obs, n_hidden, n_act, out_scale=0.01, rng=rng)
         self.log_std = np.full(n_act, log_std)
@@ -118,8 +120,11 @@ def check_references(references, n_obs: int | None = None, n_act: int | None = N
     return refs
 
 
-def intrinsic_reward_of_means(mu, references, obs, metric_std: float = 0.3, *, check: bool = True) -> np.ndarray:
-    r""":math:`r_{int}(s) = \min_j D_{TV}` given the mean actions ``mu`` (N, n_act) at ``obs`` (N, n_obs); (N,).
+def intrinsic_reward_of_means(mu, references, obs, metric_std: float = 0.3, *,
+                              check: bool = True) -> np.ndarray:
+    r""":math:`r_{int}(s) = \min_j D_{TV}` from the mean actions ``mu`` (N, n_act) at ``obs`` (N, n_obs).
+
+    Returns shape (N,).
 
     The means are clipped to the action box [-1, 1] first: the environment clips actions,
     so two means outside the box in the same corner are the same behaviour (without the

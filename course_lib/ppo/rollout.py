@@ -1,4 +1,4 @@
-"""PPO's rollout: a batch of synchronous episodes of fixed length on a :class:`~course_lib.envs.batched.BatchEnv`.
+"""PPO's rollout: synchronous episodes of fixed length on a :class:`~course_lib.envs.batched.BatchEnv`.
 
 :func:`collect` steps every copy of the batch ``max_steps`` times with the policy's
 actions.  An episode ends at the batch's ``terminated`` (the goal), at its ``truncated``,
@@ -54,7 +54,7 @@ class Rollout:
 
 def collect(policy: GaussianPolicy, batch_env: BatchEnv, max_steps: int, rng=None, *, references=(), r0=None,
             metric_std: float = 0.3, deterministic: bool = False) -> Rollout:
-    """Run ``batch_env.num_envs`` episodes of ``max_steps``; with ``r0`` set, end episodes whose r_int < r0 (IPD).
+    """Run ``batch_env.num_envs`` episodes of ``max_steps``; with ``r0``, end those whose r_int < r0 (IPD).
 
     Parameters
     ----------
@@ -95,14 +95,15 @@ def collect(policy: GaussianPolicy, batch_env: BatchEnv, max_steps: int, rng=Non
     keys = ("obs", "act", "logp", "reward", "r_int", "alive", "ended")
     out = {k: [] for k in keys}
     for _ in range(max_steps):                              # arguments checked above: the loop runs unchecked
-        mu = policy.mean(x, check=False)                    # one forward pass for the action, r_int and log pi
+        mu = policy.mean(x, check=False)                    # one forward pass: the action, r_int and log pi
         a = mu if deterministic else mu + np.exp(policy.log_std) * g.standard_normal(mu.shape)
         r_int = (intrinsic_reward_of_means(mu, references, x, metric_std, check=False) if references
                  else np.zeros(n))
         logp = policy.log_prob_given_mean(mu, a, check=False)
         nx, r, terminated, truncated, _ = batch_env.step(a)
         if not np.isfinite(nx.sum()):
-            raise FloatingPointError("batch_env returned non-finite observations (NaN/inf); check the environment")
+            raise FloatingPointError("batch_env returned non-finite observations (NaN/inf); "
+                                     "check the environment")
         ended = terminated | (r_int < r0 if r0 is not None else False)
         for k, v in zip(keys, (x, a, logp, r, r_int, alive.copy(), ended & alive)):
             out[k].append(v)

@@ -66,8 +66,9 @@ def advantages(ro: Rollout, critics: list, config: PPOConfig, *, iteration: int 
         values = critic(ro.obs.reshape(-1, n_obs))[:, 0].reshape(ro.reward.shape)
         last = critic(ro.last_obs)[:, 0]
         if not (np.all(np.isfinite(rew)) and np.all(np.isfinite(values)) and np.all(np.isfinite(last))):
-            raise FloatingPointError(f"train_ppo ({config.method}) diverged at iteration {iteration}: non-finite "
-                                     "advantages (NaN/inf rewards or values); reduce lr or check the environment")
+            raise FloatingPointError(f"train_ppo ({config.method}) diverged at iteration {iteration}: "
+                                     "non-finite advantages (NaN/inf rewards or values); reduce lr or check "
+                                     "the environment")
         adv, ret = gae(rew, values, last, ro.alive, ro.ended, config.gamma, config.lam)
         adv = adv.reshape(-1)[mask]
         advs.append((adv - adv.mean()) / (adv.std() + 1e-8))

@@ -1,6 +1,7 @@
-r"""PPO's update: advantages by GAE, the clipped surrogate's gradient, the critic's, and the epochs over minibatches.
+r"""PPO's update: GAE advantages, the clipped surrogate's gradient, the critic's, the epochs over minibatches.
 
-* :func:`gae` -- :math:`\delta_t = r_t + \gamma V(s_{t+1}) - V(s_t)`, :math:`A_t = \delta_t + \gamma\lambda A_{t+1}`;
+* :func:`gae` -- :math:`\delta_t = r_t + \gamma V(s_{t+1}) - V(s_t)`,
+  :math:`A_t = \delta_t + \gamma\lambda A_{t+1}`;
 * :func:`surrogate_grads` -- the mean clipped surrogate and its gradient in the policy's
   parameters (derivation in :mod:`course_lib.ppo`);
 * :func:`value_grads` -- the critic's mean squared error and its gradient;
@@ -108,7 +109,8 @@ def _surrogate_grads(policy, obs, act, logp_old, adv, clip):
     unclipped, clipped = ratio * adv, np.clip(ratio, 1 - clip, 1 + clip) * adv
     n = len(adv)
     d_logp = np.where(unclipped <= clipped, ratio * adv, 0.0) / n          # d(mean L)/d log pi per sample
-    grads = policy.net.backward(obs, h, d_logp[:, None] * z / std, check=False)  # d log pi/d mu = (a - mu)/sigma^2
+    # d log pi / d mu = (a - mu) / sigma^2
+    grads = policy.net.backward(obs, h, d_logp[:, None] * z / std, check=False)
     grads["log_std"] = (d_logp[:, None] * (z ** 2 - 1.0)).sum(axis=0)
     return float(np.minimum(unclipped, clipped).mean()), grads
 
@@ -182,7 +184,8 @@ def ppo_update(policy: GaussianPolicy, critics: list, pi_opt: Adam, v_opts: list
         raise ArgumentTypeError(f"policy must be a GaussianPolicy; got {type(policy).__name__}")
     for name, opts in (("pi_opt", [pi_opt]), ("v_opts", v_opts)):
         if not all(isinstance(o, Adam) for o in opts):
-            raise ArgumentTypeError(f"{name} must hold Adam optimisers; got {[type(o).__name__ for o in opts]}")
+            raise ArgumentTypeError(f"{name} must hold Adam optimisers; got "
+                                    f"{[type(o).__name__ for o in opts]}")
     n_streams = 2 if config.method == "tnb" else 1
     if not (len(critics) == len(v_opts) == len(advs) == len(rets) == n_streams):
         raise ValueError(f"critics, v_opts, advs and rets must each hold {n_streams} item(s) for method "
@@ -194,13 +197,15 @@ def ppo_update(policy: GaussianPolicy, critics: list, pi_opt: Adam, v_opts: list
     for i, critic in enumerate(critics):
         _check_critic(f"critics[{i}]", critic)
         if critic.n_in != policy.n_obs:
-            raise ValueError(f"critics[{i}] must take {policy.n_obs} inputs (the policy's n_obs); got {critic.n_in}")
+            raise ValueError(f"critics[{i}] must take {policy.n_obs} inputs (the policy's n_obs); "
+                             f"got {critic.n_in}")
     g = as_generator(rng)
     for _ in range(config.epochs):
         order = g.permutation(n)
         for start in range(0, n, config.minibatch):
             b = order[start:start + config.minibatch]
-            grads = [_surrogate_grads(policy, obs[b], act[b], logp[b], adv[b], config.clip)[1] for adv in advs]
+            grads = [_surrogate_grads(policy, obs[b], act[b], logp[b], adv[b], config.clip)[1]
+                     for adv in advs]
             if config.method == "tnb":
                 d = tnb_direction(_flat(grads[0], PARAM_NAMES), _flat(grads[1], PARAM_NAMES), check=False)
                 grad = _unflat(d, grads[0], PARAM_NAMES)
@@ -213,7 +218,8 @@ def ppo_update(policy: GaussianPolicy, critics: list, pi_opt: Adam, v_opts: list
             for critic, opt, ret in zip(critics, v_opts, rets):
                 opt.step(critic.params, _value_grads(critic, obs[b], ret[b])[1], check=False)
     learner = f"train_ppo ({config.method})"
-    check_finite_state(np.concatenate([policy.net.flat(), policy.log_std])[None], step=iteration, learner=learner,
-                       cause="reduce lr")
+    check_finite_state(np.concatenate([policy.net.flat(), policy.log_std])[None], step=iteration,
+                       learner=learner, cause="reduce lr")
     for critic in critics:
-        check_finite_state(critic.flat()[None], step=iteration, learner=f"{learner} critic", cause="reduce lr")
+        check_finite_state(critic.flat()[None], step=iteration, learner=f"{learner} critic",
+                           cause="reduce lr")
