@@ -452,7 +452,7 @@ class FiniteMDP:
         rewards = np.empty((n_runs, n_steps))
         states[:, 0], _ = sim.reset()
         for t in range(n_steps):
-            actions[:, t] = categorical_from_uniforms(pi[states[:, t]], g.random(n_runs))
+            actions[:, t] = categorical_from_uniforms(pi[states[:, t]], g.random(n_runs), check=False)
             states[:, t + 1], rewards[:, t], *_ = sim.step(actions[:, t])
         return states, actions, rewards
 

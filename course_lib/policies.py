@@ -143,12 +143,12 @@ class SoftmaxPolicy:
     def probs(self, theta, obs) -> np.ndarray:
         """:math:`\\mu(\\theta, y)` by :func:`course_lib.sampling.softmax` (max-subtracted exponentials)."""
         theta, obs, _ = self._obs_action(theta, obs)
-        return softmax(self._logits(theta, obs))
+        return softmax(self._logits(theta, obs), check=False)
 
     def log_prob(self, theta, obs, a) -> np.ndarray:
         """:math:`\\ln \\mu_a(\\theta, y)` by :func:`course_lib.sampling.log_softmax` (log-sum-exp)."""
         theta, obs, a = self._obs_action(theta, obs, a)
-        logp = log_softmax(self._logits(theta, obs))
+        logp = log_softmax(self._logits(theta, obs), check=False)
         return np.take_along_axis(logp, np.asarray(a)[..., None], axis=-1)[..., 0]
 
     def sample(self, theta, obs, rng=None) -> np.ndarray:
@@ -161,9 +161,9 @@ class SoftmaxPolicy:
         if np.iscomplexobj(theta):
             raise ArgumentTypeError("theta must be real to sample actions (complex theta is for derivatives only)")
         theta, obs, _ = self._obs_action(theta, obs)
-        p = softmax(self._logits(theta, obs))
+        p = softmax(self._logits(theta, obs), check=False)
         g = as_generator(rng)
-        return categorical_from_uniforms(p, g.random(p.shape[:-1]))
+        return categorical_from_uniforms(p, g.random(p.shape[:-1]), check=False)
 
     def act(self, theta, obs, rng=None):
         """:meth:`sample` and :meth:`grad_log_prob` of the drawn actions in one call: ``(a, score)``.
@@ -182,16 +182,16 @@ class SoftmaxPolicy:
         if np.iscomplexobj(theta):
             raise ArgumentTypeError("theta must be real to sample actions (complex theta is for derivatives only)")
         theta, obs, _ = self._obs_action(theta, obs)
-        p = softmax(self._logits(theta, obs))
+        p = softmax(self._logits(theta, obs), check=False)
         g = as_generator(rng)
-        a = categorical_from_uniforms(p, g.random(p.shape[:-1]))
+        a = categorical_from_uniforms(p, g.random(p.shape[:-1]), check=False)
         e = np.eye(self.n_actions)[a]
         return a, self.features[obs][..., :, None] * (e - p)[..., None, :]
 
     def grad_log_prob(self, theta, obs, a) -> np.ndarray:
         """Likelihood ratio :math:`\\nabla_\\theta\\mu_a/\\mu_a = \\phi(y) \\otimes (e_a - \\mu)` of eq. (3.10)."""
         theta, obs, a = self._obs_action(theta, obs, a)
-        p = softmax(self._logits(theta, obs))
+        p = softmax(self._logits(theta, obs), check=False)
         phi = self.features[obs]
         e = np.eye(self.n_actions)[a]
         return phi[..., :, None] * (e - p)[..., None, :]
@@ -199,7 +199,7 @@ class SoftmaxPolicy:
     # ---------------------------------------------------- exact, per hidden state
     def state_matrix(self, theta) -> np.ndarray:
         """:math:`\\pi(s,a) = \\mu_a(\\theta, y(s))`, shape (S, A): feed it to :class:`~course_lib.mdp.FiniteMDP`."""
-        return softmax(self._logits(self._state_theta(theta), self.obs_of))
+        return softmax(self._logits(self._state_theta(theta), self.obs_of), check=False)
 
     def _state_theta(self, theta) -> np.ndarray:
         theta = self.check_theta(theta)

@@ -13,9 +13,11 @@ fused kernel and its NumPy twin consume the same random numbers and agree bit fo
 All functions work along the last axis and broadcast over leading axes; ``z`` may be
 complex (for complex-step derivatives), the maximum being taken over its real part.
 
-They sit on every learner's per-step path, so their checks are the cheap ones: a numeric
-dtype, matching shapes, finiteness by one sum, a valid CDF/probability vector.  A bad
-argument raises a ``ValueError``/``TypeError`` naming it, never a NumPy-internal error.
+A bad argument raises a ``ValueError``/``TypeError`` naming it, never a NumPy-internal error.
+They also sit on every learner's per-step path, where their arguments are valid by
+construction (logits of checked parameters, rows of a checked transition table, uniforms
+from ``rng.random``); there the library calls them with ``check=False``, which skips the
+checks and nothing else -- the arithmetic is the same.
 """
 from __future__ import annotations
 
@@ -53,7 +55,7 @@ def _uniforms(u, lead_shape, of: str) -> np.ndarray:
     return u
 
 
-def softmax(z) -> np.ndarray:
+def softmax(z, *, check: bool = True) -> np.ndarray:
     """:math:`\\mu = e^{z - m} / \\sum e^{z - m}` along the last axis; shape of ``z``.
 
     >>> softmax(np.array([0.0, np.log(3.0)])).round(12).tolist()
@@ -61,39 +63,44 @@ def softmax(z) -> np.ndarray:
     >>> softmax(np.array([1000.0, 0.0])).tolist()     # no overflow
     [1.0, 0.0]
     """
-    z = _numeric("z", z, complex_ok=True, min_ndim=1)
+    z = _numeric("z", z, complex_ok=True, min_ndim=1) if check else np.asarray(z)
     e = np.exp(z - z.real.max(axis=-1, keepdims=True))
     return e / e.sum(axis=-1, keepdims=True)
 
 
-def log_softmax(z) -> np.ndarray:
+def log_softmax(z, *, check: bool = True) -> np.ndarray:
     """:math:`\\ln \\mu = z - m - \\ln \\sum e^{z - m}` (log-sum-exp) along the last axis; shape of ``z``."""
-    z = _numeric("z", z, complex_ok=True, min_ndim=1)
+    z = _numeric("z", z, complex_ok=True, min_ndim=1) if check else np.asarray(z)
     m = z.real.max(axis=-1, keepdims=True)
     return z - (m + np.log(np.exp(z - m).sum(axis=-1, keepdims=True)))
 
 
-def inverse_cdf(cdf, u) -> np.ndarray:
+def inverse_cdf(cdf, u, *, check: bool = True) -> np.ndarray:
     """Index of the first entry of each row of ``cdf`` exceeding ``u``: shapes (..., K), (...) -> (...).
 
     ``cdf`` is normalised by its last entry first, so a zero-probability tail is never drawn
     even when the cumulative sum ends at ``1 - 1e-16``.
     """
-    cdf = _numeric("cdf", cdf, min_ndim=1)
-    u = _uniforms(u, cdf.shape[:-1], "cdf")
-    if (cdf[..., -1] <= 0).any() or (cdf[..., 0] < 0).any() or (np.diff(cdf, axis=-1) < 0).any():
-        raise ValueError("cdf must be non-decreasing along its last axis, from >= 0 to a last entry > 0")
+    if check:
+        cdf = _numeric("cdf", cdf, min_ndim=1)
+        u = _uniforms(u, cdf.shape[:-1], "cdf")
+        if (cdf[..., -1] <= 0).any() or (cdf[..., 0] < 0).any() or (np.diff(cdf, axis=-1) < 0).any():
+            raise ValueError("cdf must be non-decreasing along its last axis, from >= 0 to a last entry > 0")
+    cdf = np.asarray(cdf)
+    u = np.asarray(u)
     cdf = cdf / cdf[..., -1:]
     idx = (cdf <= u[..., None]).sum(axis=-1)
     return np.minimum(idx, cdf.shape[-1] - 1)
 
 
-def categorical_from_uniforms(probs, u) -> np.ndarray:
+def categorical_from_uniforms(probs, u, *, check: bool = True) -> np.ndarray:
     """Draw from the categorical ``probs`` (..., K) by inverting its CDF at ``u`` (...); integer (...).
 
     >>> categorical_from_uniforms(np.array([[0.2, 0.8], [0.2, 0.8]]), np.array([0.1, 0.5])).tolist()
     [0, 1]
     """
+    if not check:
+        return inverse_cdf(np.cumsum(probs, axis=-1), u, check=False)
     probs = _numeric("probs", probs, min_ndim=1)
     _uniforms(u, probs.shape[:-1], "probs")
     if (probs < 0).any():

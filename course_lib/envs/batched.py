@@ -179,7 +179,7 @@ class TabularBatchEnv(BatchEnv):
         self.t = np.zeros(self.num_envs, dtype=np.int64)
 
     def _starts(self, n: int) -> np.ndarray:
-        return inverse_cdf(np.repeat(self.cum_mu0, n, axis=0), self.rng.random(n))
+        return inverse_cdf(np.repeat(self.cum_mu0, n, axis=0), self.rng.random(n), check=False)
 
     def reset(self, *, seed=None, options=None):
         """Draw every copy's start state from ``mu0``; returns ``(obs, info)``, ``obs`` (num_envs,).
@@ -215,7 +215,7 @@ class TabularBatchEnv(BatchEnv):
         """
         self._require_reset(self.s is not None)
         a = actions
-        s_next = inverse_cdf(self.cum_P[self.s, a], self.rng.random(self.num_envs))
+        s_next = inverse_cdf(self.cum_P[self.s, a], self.rng.random(self.num_envs), check=False)
         reward = self.reward[self.s, a, s_next]
         self.t += 1
         terminated = self.terminal[s_next]

@@ -98,7 +98,7 @@ def _transition(mdp, policy, theta, s, rng):
     """
     pi = _pi(policy, theta, s)
     p = np.einsum("ra,ras->rs", pi, mdp.P[s])                              # p_{i.}(theta)
-    return categorical_from_uniforms(p, rng.random(s.size))
+    return categorical_from_uniforms(p, rng.random(s.size), check=False)
 
 
 def marbach_estimate(mdp, policy, theta, *, reset_state: int, n_steps: int, lam=None, n_runs: int = 1, rng=None):
