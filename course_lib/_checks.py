@@ -191,7 +191,7 @@ def check_distribution(name: str, p, shape=None, *, atol: float = 1e-8) -> np.nd
 
 
 def check_finite_state(x, *, step, learner: str, cause: str = "reduce the step size alpha",
-                       limit: float = DIVERGENCE_LIMIT) -> None:
+                       limit: float = DIVERGENCE_LIMIT, name: str = "parameters") -> None:
     """Stop a learner whose parameters blew up: NaN, inf or ``|x| > limit``; names the runs and the step.
 
     ``x`` has a leading run axis (R, ...); a 1-run learner passes ``x[None]``.
@@ -201,5 +201,5 @@ def check_finite_state(x, *, step, learner: str, cause: str = "reduce the step s
     bad = ~(np.isfinite(flat) & (flat <= limit)).all(axis=1)
     if bad.any():
         raise FloatingPointError(
-            f"{learner} diverged at step {step}: parameters of runs {np.flatnonzero(bad)[:10].tolist()} are "
+            f"{learner} diverged at step {step}: {name} of runs {np.flatnonzero(bad)[:10].tolist()} are "
             f"NaN/inf or exceed {limit:g} in magnitude; {cause}")

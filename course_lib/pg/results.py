@@ -82,7 +82,8 @@ class Recorder:
         A ``theta`` of the wrong kind or shape raises ``ValueError`` / ``TypeError`` naming it.
         """
         t = check_int("t", t, low=0)
-        check_finite_state(self._theta(theta, finite=False), step=t, learner=self.learner, cause=self.cause)
+        check_finite_state(self._theta(theta, finite=False), step=t, learner=self.learner, cause=self.cause,
+                           name="theta")
 
     def record(self, t: int, theta) -> None:
         """Check ``theta`` (R, K, A) at step ``t`` (:meth:`check`); at a checkpoint, store its exact :math:`\\eta`."""
