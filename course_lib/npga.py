@@ -125,7 +125,7 @@ class SoftmaxNetwork:
         p = self.params
         h = np.tanh(np.einsum("rhi,ri->rh", p["W1"], y) + p["b1"])
         o = np.einsum("roh,rh->ro", p["W2"], h) + p["b2"]
-        return h, o, softmax(o)                                             # (5.3)
+        return h, o, softmax(o, check=False)                                # (5.3)
 
     def sample(self, probs, rng):
         """One action per run from (R, O) probabilities (each row a distribution): an integer array (R,).
@@ -189,7 +189,7 @@ class SoftmaxNetwork:
                 raise ValueError(f"uniforms must lie in [0, 1); got values in [{uniforms.min()}, "
                                  f"{uniforms.max()}]")
         h, _, probs = self._forward(y)
-        u = categorical_from_uniforms(probs, uniforms)
+        u = categorical_from_uniforms(probs, uniforms, check=False)      # rows of a soft-max: valid
         return u, (self._grad_log_prob(y, h, probs, u) if score else None)
 
     def log_prob(self, y, u) -> np.ndarray:
