@@ -126,9 +126,9 @@ def compatible_policy_iteration(mdp, policy, mu0, *, alpha: float, n_iters: int,
         psis, rewards = [], []
         for t in range(horizon):
             obs = policy.obs_of[s]
-            a = policy.sample(thetas, obs, g)
-            psis.append(policy.grad_log_prob(thetas, obs, a).reshape(n_episodes, -1))
-            s, r, *_ = sim.step(a)
+            a, score = policy.act(thetas, obs, g)                        # sample, then grad ln pi
+            psis.append(score.reshape(n_episodes, -1))
+            s, r, *_ = sim.step_unchecked(a)                             # a is valid by construction
             rewards.append(r)
         psi, r = np.stack(psis, 1), np.stack(rewards, 1)                 # (N, H, K*A), (N, H)
         # step 2.2

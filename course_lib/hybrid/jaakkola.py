@@ -149,11 +149,11 @@ def mc_observation_q(mdp: FiniteMDP, obs_of, pi, *, n_steps: int, horizon: int, 
     obs, acts, rew = [], [], []
     for _ in range(n_steps):
         m = obs_of[s]
-        a = inverse_cdf(cum_pi[m], g.random(n_runs))
+        a = inverse_cdf(cum_pi[m], g.random(n_runs), check=False)      # checked tables, uniforms: valid
         obs.append(m)
         acts.append(a)
         rew.append(mdp.R[s, a])
-        s = inverse_cdf(cum_P[s, a], g.random(n_runs))
+        s = inverse_cdf(cum_P[s, a], g.random(n_runs), check=False)
     obs, acts, rew = np.array(obs), np.array(acts), np.array(rew)              # (T, R)
     eta_hat = np.cumsum(rew, axis=0) / np.arange(1, n_steps + 1)[:, None]      # mean reward of the first t+1 steps
     c = np.concatenate([np.zeros((1, n_runs)), np.cumsum(rew, axis=0)])
@@ -260,9 +260,9 @@ def jaakkola_online(mdp: FiniteMDP, obs_of, pi0, *, epsilon: float, horizon: int
         if t in due:
             etas.append([observation_q(mdp, obs_of, p)[2] for p in pi])
         m = obs_of[s]
-        a = categorical_from_uniforms(pi[runs, m], g.random(n_runs))
+        a = categorical_from_uniforms(pi[runs, m], g.random(n_runs), check=False)   # rows stay on the simplex
         r = mdp.R[s, a]
-        s = inverse_cdf(cum_P[s, a], g.random(n_runs))
+        s = inverse_cdf(cum_P[s, a], g.random(n_runs), check=False)
         j = t % horizon
         buf_m[j], buf_a[j], buf_r[j] = m, a, r
         total += r

@@ -66,8 +66,10 @@ def boltzmann(Q, tau: float) -> np.ndarray:
     return _boltzmann(Q, check_real("tau", tau, low=0.0, low_open=True))
 
 
-def _boltzmann(Q, tau):
-    return softmax(np.asarray(Q, dtype=float) / tau)
+def _boltzmann(Q, tau, check=True):
+    """:func:`boltzmann` of a checked ``Q`` and ``tau``; ``check=False`` (the learners' per-step path) skips
+    the soft-max's own finiteness check, nothing else."""
+    return softmax(np.asarray(Q, dtype=float) / tau, check=check)
 
 
 def _score(pi_s, a, tau):
@@ -139,10 +141,10 @@ def _check_baseline(name, b) -> float:
     return b
 
 
-def _grad_terms(Q, tau, gamma, s, a, r, s2, terminal, beta, b, discount):
+def _grad_terms(Q, tau, gamma, s, a, r, s2, terminal, beta, b, discount, check=True):
     R_, S, A = Q.shape
     runs = np.arange(R_)
-    pi2 = _boltzmann(Q[runs, s2], tau)                                         # (R, A)
+    pi2 = _boltzmann(Q[runs, s2], tau, check)                                  # (R, A)
     v2 = np.where(terminal, 0.0, (pi2 * Q[runs, s2]).sum(1))
     delta = r + gamma * v2 - Q[runs, s, a]                                     # expected TD error
     # d/dQ(s2, b) of sum_a' pi(a'|s2) Q(s2, a') = pi(b) (1 + (Q(s2, b) - V(s2)) / tau)
@@ -222,6 +224,7 @@ def vaps(mdp: FiniteMDP, mu0, *, alpha: float, beta: float, tau: float = 1.0, ba
     runs = np.arange(n_runs)
     s = inverse_cdf(cum_mu0, g.random(n_runs))
     a = categorical_from_uniforms(_boltzmann(Q[runs, s], tau), g.random(n_runs))
+    # in the loop, every table and uniform is valid by construction: the draws skip their checks
     E = np.zeros_like(Q)
     E[runs, s] += _score(_boltzmann(Q[runs, s], tau), a, tau)
     k, ret = np.zeros(n_runs, dtype=int), np.zeros(n_runs)
@@ -229,12 +232,12 @@ def vaps(mdp: FiniteMDP, mu0, *, alpha: float, beta: float, tau: float = 1.0, ba
     for t in range(n_steps):                                                    # step 2
         # step 2.1
         r = mdp.R[s, a]
-        s2 = inverse_cdf(cum_P[s, a], g.random(n_runs))
+        s2 = inverse_cdf(cum_P[s, a], g.random(n_runs), check=False)
         terminal = terminal_states[s2]
         discount = mdp.gamma ** k
         ret += discount * r
         # step 2.2
-        eps, d_eps, _ = _grad_terms(Q, tau, mdp.gamma, s, a, r, s2, terminal, beta, baseline, discount)
+        eps, d_eps, _ = _grad_terms(Q, tau, mdp.gamma, s, a, r, s2, terminal, beta, baseline, discount, False)
         # step 2.3
         Q = Q - alpha * (d_eps + eps[:, None, None] * E)                        # (3.22)-(3.23)
         if not np.abs(Q).max() <= DIVERGENCE_LIMIT:                             # NaN fails the comparison too
@@ -244,12 +247,12 @@ def vaps(mdp: FiniteMDP, mu0, *, alpha: float, beta: float, tau: float = 1.0, ba
         if ended.any():
             returns.append(ret[ended].copy())
             ret[ended] = 0.0
-        s = np.where(ended, inverse_cdf(cum_mu0, g.random(n_runs)), s2) if ended.any() else s2
+        s = np.where(ended, inverse_cdf(cum_mu0, g.random(n_runs), check=False), s2) if ended.any() else s2
         k = np.where(ended, 0, k + 1)
         E[ended] = 0.0
         # step 2.5
-        pi_s = _boltzmann(Q[runs, s], tau)
-        a = categorical_from_uniforms(pi_s, g.random(n_runs))
+        pi_s = _boltzmann(Q[runs, s], tau, False)
+        a = categorical_from_uniforms(pi_s, g.random(n_runs), check=False)
         E[runs, s] += _score(pi_s, a, tau)                                      # (3.18)-(3.19)
     return Q, returns                                                           # step 3
 
@@ -283,15 +286,16 @@ def vaps_episode_updates(mdp: FiniteMDP, mu0, Q, *, beta: float, tau: float = 1.
     alive = np.ones(n_episodes, dtype=bool)
     total = np.zeros_like(Qb)
     for k in range(horizon):
-        s2, r, *_ = sim.step(a)
+        s2, r, *_ = sim.step_unchecked(a)                          # a is valid by construction
         terminal = terminal_states[s2]
-        eps, d_eps, _ = _grad_terms(Qb, tau, mdp.gamma, s, a, r, s2, terminal, beta, baseline, mdp.gamma ** k)
+        eps, d_eps, _ = _grad_terms(Qb, tau, mdp.gamma, s, a, r, s2, terminal, beta, baseline, mdp.gamma ** k,
+                                    False)
         total -= alive[:, None, None] * (d_eps + eps[:, None, None] * E)
         alive &= ~terminal
         if not alive.any():
             break
         s = s2
-        a = inverse_cdf(cum_pi[s], g.random(n_episodes))
+        a = inverse_cdf(cum_pi[s], g.random(n_episodes), check=False)
         E[runs, s] += _score(pi[s], a, tau) * alive[:, None]
     return total
 
