@@ -287,6 +287,7 @@ c("experiments.uris.npga_uris", lambda: dict(n_runs=2, n_episodes=1, alpha=1e-5,
   ranges={"alpha": (0, None, False, False)})      # documented alpha >= 0 (0: the untrained policy, ch08)
 c("experiments.uris.episode_numpy", uris_episode_args, kinds={"z": "object"},
   ranges={"alpha": (0, None, False, False)})      # documented alpha >= 0 (0: the trace alone, ch08)
+c("experiments.uris.episode_function", lambda: dict(kernel="numpy"), kinds={"kernel": "choice"})
 c("experiments.uris.grid", lambda: dict(n_runs=2, n_episodes=50, alphas=(1e-5,), betas=(0.99,), rng=0, kernel="numba",
                                         n_jobs=1, progress=None),
   kinds={"alphas": "array", "betas": "array", "n_jobs": "skip"}, free=("alphas", "betas"))
@@ -708,6 +709,7 @@ c("SoftmaxPolicy.logits", lambda: dict(theta=theta(), obs=1), obj=pol, index={"o
 c("SoftmaxPolicy.probs", lambda: dict(theta=theta(), obs=1), obj=pol, index={"obs": 3})
 c("SoftmaxPolicy.log_prob", lambda: dict(theta=theta(), obs=1, a=1), obj=pol, index={"obs": 3, "a": 2})
 c("SoftmaxPolicy.sample", lambda: dict(theta=theta(), obs=1, rng=0), obj=pol, index={"obs": 3})
+c("SoftmaxPolicy.act", lambda: dict(theta=theta(), obs=1, rng=0), obj=pol, index={"obs": 3})
 c("SoftmaxPolicy.grad_log_prob", lambda: dict(theta=theta(), obs=1, a=1), obj=pol, index={"obs": 3, "a": 2})
 c("SoftmaxPolicy.state_matrix", lambda: dict(theta=theta()), obj=pol)
 c("SoftmaxPolicy.state_grad", lambda: dict(theta=theta()), obj=pol)
@@ -949,6 +951,9 @@ c("testbeds.lab_problems", lambda: dict())
 # --- allow-list: callables deliberately without a case -------------------------------------------
 
 ALLOW = {
+    # deliberately unchecked (documented): the learners' own actions come from policy.sample, valid by
+    # construction; TabularBatchEnv.step is the checked door for everyone else
+    "batched.TabularBatchEnv.step_unchecked": "unchecked by design",
     # drawing functions: they take a Matplotlib Axes and return artists, no numbers to judge
     "plotting.band": "draws on an Axes",
     "plotting.plot_grid_values": "draws on an Axes",

@@ -427,6 +427,10 @@ INTERNAL_PATTERNS = ("could not be broadcast", "cannot be interpreted as an inte
 
 
 def names(message, name):
+    """Whether ``message`` names the argument: as a word, and for a one-letter name (``a``, ``x``, ``g``,
+    easily matched by English) in the house form ``"a must ..."``, ``"a[0] ..."``, ``"a = ..."``."""
+    if len(name) == 1:
+        return re.search(rf"(?<![A-Za-z0-9_]){re.escape(name)}(?: must|\[| =| \(|'s| of shape| and \w+ must|, shape)", message) is not None
     return re.search(rf"(?<![A-Za-z0-9_]){re.escape(name)}(?![A-Za-z0-9_])", message) is not None
 
 
@@ -442,10 +446,12 @@ def judge(status, payload, name, bad: Bad, valid_sig, runtime_ok=False):
         # size, baseline or reward scale so large that the iterates blow up -- provided it names the argument.
         diverged = isinstance(e, FloatingPointError) and "diverged" in msg
         if isinstance(e, (ValueError, TypeError)) or diverged or (runtime_ok and isinstance(e, RuntimeError)):
-            if names(msg, name):
-                return "ok", ""
+            # numpy's and Python's own messages first: "setting an array element with a sequence" must not
+            # pass for an argument named ``a`` because it contains the article "a"
             if isinstance(e, (IndexError, KeyError)) or any(p in msg for p in INTERNAL_PATTERNS):
                 return "internal", f"{kind}: {msg[:160]}"
+            if names(msg, name):
+                return "ok", ""
             return "unnamed", f"{kind} not naming {name!r}: {msg[:160]}"
         return "internal", f"{kind}: {msg[:160]}"
     result = payload
@@ -587,13 +593,13 @@ ENV_KEYS = sorted(api_cases.ENVS)
 
 @pytest.mark.parametrize("key", ENV_KEYS)
 def test_env_step_before_reset_and_after_end(key):
-    from course_lib.envs.episode import NOT_RESET
+    from course_lib.envs.episode import ENDED, NOT_RESET
     make, action, batch = api_cases.ENVS[key]
     env = make()
     with pytest.raises(RuntimeError) as info:
         env.step(action())
     assert str(info.value) == NOT_RESET, f"{key}: step before reset said {info.value!r}"
-    if batch:
+    if batch:     # the batches' after-end rules differ by autoreset mode: their unit tests check each
         return
     env.reset(seed=0)
     for _ in range(10_000):
@@ -603,8 +609,9 @@ def test_env_step_before_reset_and_after_end(key):
     else:
         pytest.fail(f"{key}: no episode end within 10000 steps")
     for _ in range(2):
-        with pytest.raises(RuntimeError):
+        with pytest.raises(RuntimeError) as info:
             env.step(action())
+        assert str(info.value) == ENDED, f"{key}: step after the end said {info.value!r}"
     env.reset(seed=1)
     env.step(action())
 

@@ -35,8 +35,12 @@ def _private_imports(tree: ast.AST, package: str):
         if isinstance(node, ast.ImportFrom):
             mod = node.module or ""
             is_ours = node.level > 0 or mod.startswith("course_lib")
+            # _checks is the package's ground-floor validator set, private to the package but shared by
+            # every module by design (STYLE.md); any other private module is private to its one user
+            private_module = any(p.startswith("_") and not p.startswith("__") and p != "_checks"
+                                 for p in mod.split("."))
             for alias in node.names:
-                if is_ours and alias.name.startswith("_") and not alias.name.startswith("__"):
+                if is_ours and (private_module or (alias.name.startswith("_") and not alias.name.startswith("__"))):
                     yield node.lineno, f"from {'.' * node.level}{mod} import {alias.name}"
                 elif is_ours:
                     imported_modules.add(alias.asname or alias.name)
@@ -114,7 +118,9 @@ def test_every_module_has_a_docstring(name):
 
 def test_the_private_import_detector_finds_each_form():
     src = ("from ..mdp import _inverse_cdf\nfrom course_lib.pg import _common\nimport course_lib.pg._common\n"
-           "from course_lib.pg import exact\nexact._check(1, 2)\nfrom .rng import as_generator\n")
+           "from course_lib.pg import exact\nexact._check(1, 2)\nfrom .rng import as_generator\n"
+           "from course_lib.experiments._uris_kernel import episode_numba\n")
     found = [text for _, text in _private_imports(ast.parse(src), "")]
     assert found == ["from ..mdp import _inverse_cdf", "from course_lib.pg import _common",
-                     "import course_lib.pg._common", "exact._check"], found
+                     "import course_lib.pg._common",
+                     "from course_lib.experiments._uris_kernel import episode_numba", "exact._check"], found

@@ -49,8 +49,8 @@ from ..envs.uris import DT, EPISODE_STEPS, VARIANTS, URISBatch
 from ..npga import NAMES, SoftmaxNetwork
 from ..rng import as_generator, spawn, spawn_seeds
 
-__all__ = ["ALPHAS", "BETAS", "BIN", "KERNELS", "npga_uris", "episode_numpy", "check_episode_args", "grid",
-           "setting_seed", "initial_network", "run_controller", "turn_drive_brake", "policy_statistics",
+__all__ = ["ALPHAS", "BETAS", "BIN", "KERNELS", "npga_uris", "episode_numpy", "episode_function",
+           "check_episode_args", "grid", "setting_seed", "initial_network", "run_controller", "turn_drive_brake", "policy_statistics",
            "near_target_setup", "bin_returns", "check_weights", "DIVERGED"]
 
 ALPHAS = (1e-6, 1e-5, 1e-4)
@@ -185,7 +185,12 @@ def check_weights(net: SoftmaxNetwork, step: int, *, cause: str = DIVERGED) -> N
     check_finite_state(flat, step=step, learner="NPGA", cause=cause)
 
 
-def _episode(kernel: str):
+def episode_function(kernel: str):
+    """The episode of one kernel: :func:`episode_numpy` (``"numpy"``) or the compiled twin (``"numba"``).
+
+    The numba kernel lives in the private module ``_uris_kernel``; this is its public door.
+    Both take ``(net, z, batch, uniforms, *, alpha, beta, offset=0.0)`` and return the totals (R,).
+    """
     check_choice("kernel", kernel, KERNELS)
     if kernel == "numpy":
         return episode_numpy
@@ -264,7 +269,7 @@ def npga_uris(n_runs: int, n_episodes: int, *, alpha: float, beta: float, varian
     beta = check_real("beta", beta, low=0.0, high=1.0, high_open=True)
     offset = check_real("offset", offset)
     init_scale = check_real("init_scale", init_scale, low=0.0)
-    episode = _episode(kernel)
+    episode = episode_function(kernel)
     check_choice("variant", variant, VARIANTS)
     half = check_real("half", half, low=0.0, low_open=True)
     _check_progress(progress)
