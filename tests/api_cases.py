@@ -307,7 +307,7 @@ c("gradcheck.complex_step_gradient", lambda: dict(f=lambda x: np.sum(x ** 2), x=
 
 
 def reach_data():
-    random_episodes = get("random_episodes", "course_lib.hindsight.pchid_reach", "course_lib.hindsight.continuous")
+    random_episodes = get("random_episodes", "course_lib.hindsight.pchid_reach")
     return random_episodes(reach(), 4, 3, rng=0)
 
 
@@ -316,7 +316,7 @@ def xg():
 
 
 def lin_hid():
-    LinearHID = get("LinearHID", "course_lib.hindsight.pchid_reach", "course_lib.hindsight.continuous")
+    LinearHID = get("LinearHID", "course_lib.hindsight.pchid_reach")
     m = LinearHID()
     x, g = xg()
     m.fit(x, g, np.array([[0.1, 0.0], [-0.1, 0.1]]))

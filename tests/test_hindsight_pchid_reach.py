@@ -78,11 +78,6 @@ def test_learners_step_through_the_environment_physics():
     np.testing.assert_array_equal(pos[:, 1:], point_reach_step(pos[:, :-1], act, ENV.max_speed))
 
 
-def test_continuous_is_an_alias_of_pchid_reach():
-    from course_lib.hindsight import continuous
-    assert continuous.train_pchid is cont.train_pchid and continuous.LinearHID is cont.LinearHID
-
-
 POS, ACT = cont.random_episodes(ENV, 2, 5, rng=0)
 Z = np.zeros((3, 2))
 

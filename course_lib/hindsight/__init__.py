@@ -8,7 +8,6 @@ module              contents
 ``her``             goal-conditioned tabular Q-learning +- HER on grid worlds
 ``her_reach``       tile-coded Q-learning +- HER on PointReach
 ``pehid``           PEHID on both (``pehid_grid``, ``pehid_reach``)
-``continuous``      old name of ``pchid_reach`` (kept for chapter 11's import)
 ==================  =======================================================================
 
 PointReach's physics is :func:`course_lib.envs.point_reach.point_reach_step`; no module here re-writes it.
