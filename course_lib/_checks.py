@@ -197,6 +197,8 @@ def check_finite_state(x, *, step, learner: str, cause: str = "reduce the step s
     ``x`` has a leading run axis (R, ...); a 1-run learner passes ``x[None]``.
     """
     x = np.asarray(x)
+    if x.size and np.abs(x).max() <= limit:     # the common case in one reduction (NaN compares False)
+        return
     flat = np.abs(x.reshape(x.shape[0], -1)) if x.ndim else np.abs(x).reshape(1, 1)
     bad = ~(np.isfinite(flat) & (flat <= limit)).all(axis=1)
     if bad.any():

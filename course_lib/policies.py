@@ -165,13 +165,15 @@ class SoftmaxPolicy:
         g = as_generator(rng)
         return categorical_from_uniforms(p, g.random(p.shape[:-1]), check=False)
 
-    def act(self, theta, obs, rng=None):
-        """:meth:`sample` and :meth:`grad_log_prob` of the drawn actions in one call: ``(a, score)``.
+    def act(self, theta, obs, rng=None, *, check: bool = True):
+        r""":meth:`sample` and :meth:`grad_log_prob` of the drawn actions in one call: ``(a, score)``.
 
         What every learner of :mod:`course_lib.pg` does at each step.  ``theta`` and ``obs``
         are checked once and the soft-max is computed once (the two separate calls check and
         compute everything twice); the numbers and the random draws are those of
         ``a = sample(theta, obs, rng)`` followed by ``grad_log_prob(theta, obs, a)``.
+        ``check=False`` skips the argument checks (nothing else) for a learner whose ``theta``
+        is its own checked array and whose ``obs`` are ``obs_of[s]`` of simulator states.
 
         Returns
         -------
@@ -179,18 +181,23 @@ class SoftmaxPolicy:
         score : ndarray, shape (K, A) or (R, K, A)
             :math:`\nabla_\theta \ln \mu_a(\theta, y)`.
         """
-        if np.iscomplexobj(theta):
-            raise ArgumentTypeError("theta must be real to sample actions (complex theta is for derivatives only)")
-        theta, obs, _ = self._obs_action(theta, obs)
+        if check:
+            if np.iscomplexobj(theta):
+                raise ArgumentTypeError("theta must be real to sample actions (complex theta is for derivatives only)")
+            theta, obs, _ = self._obs_action(theta, obs)
         p = softmax(self._logits(theta, obs), check=False)
         g = as_generator(rng)
         a = categorical_from_uniforms(p, g.random(p.shape[:-1]), check=False)
         e = np.eye(self.n_actions)[a]
         return a, self.features[obs][..., :, None] * (e - p)[..., None, :]
 
-    def grad_log_prob(self, theta, obs, a) -> np.ndarray:
-        """Likelihood ratio :math:`\\nabla_\\theta\\mu_a/\\mu_a = \\phi(y) \\otimes (e_a - \\mu)` of eq. (3.10)."""
-        theta, obs, a = self._obs_action(theta, obs, a)
+    def grad_log_prob(self, theta, obs, a, *, check: bool = True) -> np.ndarray:
+        """Likelihood ratio :math:`\\nabla_\\theta\\mu_a/\\mu_a = \\phi(y) \\otimes (e_a - \\mu)` of eq. (3.10).
+
+        ``check=False`` skips the argument checks, as in :meth:`act`.
+        """
+        if check:
+            theta, obs, a = self._obs_action(theta, obs, a)
         p = softmax(self._logits(theta, obs), check=False)
         phi = self.features[obs]
         e = np.eye(self.n_actions)[a]

@@ -116,7 +116,7 @@ def kimura_actor_critic(mdp, policy, *, alpha_p: float, alpha_v: float, gamma: f
         rec.record(t, theta)
         # step 2.1
         obs = policy.obs_of[s]
-        a, score = policy.act(theta, obs, g)                               # sample, then grad ln pi
+        a, score = policy.act(theta, obs, g, check=False)                             # sample, then grad ln pi
         D = score + beta * D                                               # (3.27)-(3.28)
         # step 2.2
         s, r, *_ = sim.step_unchecked(a)                                   # a is valid by construction
@@ -181,17 +181,17 @@ def konda_actor_critic(mdp, policy, *, critic_rate: float, actor_rate: float, n_
     M = int(np.prod(policy.shape))
     w, eta_hat = np.zeros((n_runs, M)), np.zeros(n_runs)                  # r_0 and alpha_0 of the thesis
     obs = policy.obs_of[s]
-    a, Z = policy.act(theta, obs, g)                                       # X_0, U_0 ~ pi_{theta_0}
+    a, Z = policy.act(theta, obs, g, check=False)                                     # X_0, U_0 ~ pi_{theta_0}
     Z = Z.reshape(n_runs, M)                                               # step 1
     for t in range(n_steps):                                               # step 2
         rec.record(t, theta)
         # step 2.1
         s, r, *_ = sim.step_unchecked(a)                                   # reward of (X_k, U_k); X_{k+1}
         obs_next = policy.obs_of[s]
-        a_next, phi_next = policy.act(theta, obs_next, g)                  # U_{k+1} ~ pi_{theta_k}
+        a_next, phi_next = policy.act(theta, obs_next, g, check=False)                  # U_{k+1} ~ pi_{theta_k}
         # step 2.2
         # every feature of step k is taken at theta_k, and both updates use w_k = r_k
-        phi = policy.grad_log_prob(theta, obs, a).reshape(n_runs, M)       # phi_{theta_k}(X_k, U_k)
+        phi = policy.grad_log_prob(theta, obs, a, check=False).reshape(n_runs, M)       # phi_{theta_k}(X_k, U_k)
         phi_next = phi_next.reshape(n_runs, M)                             # phi_{theta_k}(X_{k+1}, U_{k+1})
         q_hat = (w * phi_next).sum(1)                                      # r_k' phi_{theta_k}(X_{k+1}, U_{k+1})
         # step 2.3

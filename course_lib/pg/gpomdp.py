@@ -68,7 +68,7 @@ def gpomdp_estimate(mdp, policy, theta, *, beta: float, T: int, n_runs: int = 1,
     delta = np.zeros_like(z)                                     # step 1
     for _ in range(T):                                           # step 2
         obs = policy.obs_of[s]                                   # step 2.1
-        a, score = policy.act(thetas, obs, sim.rng)              # step 2.1
+        a, score = policy.act(thetas, obs, sim.rng, check=False)              # step 2.1
         z = beta * z + score                                     # step 2.1: (3.10)
         s, r, *_ = sim.step_unchecked(a)                         # step 2.2
         delta += r[:, None, None] * z                            # step 2.2
@@ -115,7 +115,7 @@ def olpomdp(mdp, policy, *, alpha: float, beta: float, n_steps: int, n_runs: int
     for t in range(n_steps):                                   # step 2
         rec.record(t, theta)
         obs = policy.obs_of[s]                                 # step 2.1
-        a, score = policy.act(theta, obs, g)                   # step 2.1
+        a, score = policy.act(theta, obs, g, check=False)                # step 2.1
         z = beta * z + score                                   # step 2.1: (3.10)
         s, r, *_ = sim.step_unchecked(a)                       # step 2.2
         theta = theta + alpha * r[:, None, None] * z           # step 2.2: (3.11)

@@ -62,7 +62,7 @@ def kimura_estimate(mdp, policy, theta, *, gamma: float, T: int, baseline: float
     total = np.zeros_like(D)
     for _ in range(T):
         obs = policy.obs_of[s]
-        a, score = policy.act(thetas, obs, sim.rng)
+        a, score = policy.act(thetas, obs, sim.rng, check=False)
         D = score + gamma * D                                    # (3.6)-(3.7)
         s, r, *_ = sim.step_unchecked(a)
         total += (r - b)[:, None, None] * D
@@ -101,7 +101,7 @@ def kimura(mdp, policy, *, alpha: float, gamma: float, n_steps: int, n_runs: int
     for t in range(n_steps):                                                 # step 2
         rec.record(t, theta)
         obs = policy.obs_of[s]                                               # step 2.1
-        a, score = policy.act(theta, obs, g)                                 # step 2.1
+        a, score = policy.act(theta, obs, g, check=False)                              # step 2.1
         D = score + gamma * D                                                # step 2.1: (3.6)-(3.7)
         s, r, *_ = sim.step_unchecked(a)                                     # step 2.2
         theta = theta + alpha * (1 - gamma) * (r - b)[:, None, None] * D     # step 2.2: (3.8)

@@ -107,7 +107,7 @@ def reinforce_estimate(mdp, policy, theta, *, reset_state: int, baseline: float,
     terms, lengths = [], []
     for _ in range(n_steps):
         obs = policy.obs_of[s]
-        a, score = policy.act(thetas, obs, sim.rng)
+        a, score = policy.act(thetas, obs, sim.rng, check=False)
         e_sum += score
         s, r, *_ = sim.step_unchecked(a)
         ret += r
@@ -174,7 +174,7 @@ def reinforce(mdp, policy, *, alpha: float, reset_state: int, n_steps: int, n_ru
     for t in range(n_steps):                                      # step 2
         rec.record(t, theta)
         obs = policy.obs_of[s]                                    # step 2.1
-        a, score = policy.act(theta, obs, g)                      # step 2.1
+        a, score = policy.act(theta, obs, g, check=False)                   # step 2.1
         e_sum += score                                            # step 2.1: e(t), summed over the episode
         s, r, *_ = sim.step_unchecked(a)                          # step 2.2
         adv += r - r_bar                                          # step 2.2: r(t) - r_bar(t), summed: per-step baseline
