@@ -49,8 +49,18 @@ def numerical_gradient(f, x, h: float = 1e-6) -> np.ndarray:
     for i in np.ndindex(x.shape):
         e = np.zeros_like(x)
         e[i] = h
-        g[i] = (f(x + e) - f(x - e)) / (2 * h)
+        g[i] = (_scalar_value(f(x + e)) - _scalar_value(f(x - e))) / (2 * h)
     return g
+
+
+def _scalar_value(y) -> float:
+    """``f``'s value as a finite real scalar, or an error naming ``f``."""
+    y = np.asarray(y)
+    if y.shape != () or y.dtype.kind not in "fiu":
+        raise ValueError(f"f must return a real scalar; got {y.dtype} of shape {y.shape}")
+    if not np.isfinite(y):
+        raise ValueError(f"f must return a finite value; got {y[()]!r}")
+    return float(y)
 
 
 def complex_step_gradient(f, x, h: float = 1e-20) -> np.ndarray:

@@ -6,6 +6,7 @@ import numpy as np
 from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
 
 from .envs.gridworld import MOVES
+from ._checks import check_array, check_real
 from .stats import ci95
 
 __all__ = ["band", "plot_grid_values", "draw_loop_diagram", "draw_method_diagram"]
@@ -27,7 +28,13 @@ def band(ax, x, runs, *, label=None, color=None, alpha: float = 0.25, axis: int 
     -------
     line : the mean's ``Line2D``
     """
+    if not hasattr(ax, "fill_between"):
+        raise TypeError(f"ax must be a matplotlib Axes; got {type(ax).__name__}")
+    alpha = check_real("alpha", alpha, low=0, high=1)
+    x = check_array("x", x, shape=(None,))
     m, lo, hi = ci95(runs, axis=axis)
+    if np.shape(m) != x.shape:
+        raise ValueError(f"runs must have len(x) = {x.shape[0]} points per run; got means of shape {np.shape(m)}")
     (line,) = ax.plot(x, m, label=label, color=color, **line_kw)
     ax.fill_between(x, lo, hi, color=line.get_color(), alpha=alpha, linewidth=0)
     return line

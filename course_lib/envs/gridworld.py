@@ -204,7 +204,9 @@ class GridWorld(gym.Env):
         if seed is not None:
             seed = check_int("seed", seed, low=0)   # Gymnasium's own check would name no argument
         super().reset(seed=seed)
-        options = options or {}
+        options = {} if options is None else options
+        if not isinstance(options, dict) or set(options) - {"start", "goal"}:
+            raise ValueError(f"options must be None or a dict with keys 'start' and/or 'goal'; got {options!r}")
         self._s = int(self.np_random.choice(self.starts)) if "start" not in options \
             else self._cell_index(options["start"], "start")
         if self.goal_conditioned:

@@ -63,7 +63,12 @@ def boltzmann(Q, tau: float) -> np.ndarray:
     Q = check_array("Q", Q)
     if Q.ndim == 0:
         raise ArgumentTypeError("Q must be an array with actions on its last axis; got a scalar")
-    return _boltzmann(Q, check_real("tau", tau, low=0.0, low_open=True))
+    tau = check_real("tau", tau, low=0.0, low_open=True)
+    with np.errstate(over="ignore"):
+        z = Q / tau
+    if not np.isfinite(z).all():
+        raise ValueError(f"Q / tau must be finite (Q too large for tau = {tau!r}); got max |Q| = {np.abs(Q).max():.3g}")
+    return _boltzmann(Q, tau)
 
 
 def _boltzmann(Q, tau, check=True):
