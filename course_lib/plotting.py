@@ -31,10 +31,10 @@ def band(ax, x, runs, *, label=None, color=None, alpha: float = 0.25, axis: int 
     if not hasattr(ax, "fill_between"):
         raise TypeError(f"ax must be a matplotlib Axes; got {type(ax).__name__}")
     alpha = check_real("alpha", alpha, low=0, high=1)
-    x = check_array("x", x, shape=(None,))
+    x, runs = check_array("x", x, shape=(None,)), check_array("runs", runs)
     m, lo, hi = ci95(runs, axis=axis)
     if np.shape(m) != x.shape:
-        raise ValueError(f"runs must have len(x) = {x.shape[0]} points per run; got means of shape {np.shape(m)}")
+        raise ValueError(f"x and runs must agree: len(x) = {x.shape[0]} points, runs has {np.shape(m)} per run")
     (line,) = ax.plot(x, m, label=label, color=color, **line_kw)
     ax.fill_between(x, lo, hi, color=line.get_color(), alpha=alpha, linewidth=0)
     return line

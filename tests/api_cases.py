@@ -811,6 +811,17 @@ c("sampling.inverse_cdf", lambda: dict(cdf=np.array([[0.2, 1.0], [0.5, 1.0]]), u
 c("sampling.categorical_from_uniforms", lambda: dict(probs=np.array([[0.2, 0.8], [0.5, 0.5]]),
                                                      u=np.array([0.1, 0.9])), dist=("probs",))
 # axis follows NumPy: -x.ndim .. x.ndim - 1 (x is 2-D here)
+def _axes():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    plt.close("all")
+    return plt.subplots()[1]
+
+
+c("plotting.band", lambda: dict(ax=_axes(), x=np.arange(3.0), runs=np.array([[1.0, 2.0, 3.0], [2.0, 2.5, 3.5]]),
+                                alpha=0.25, axis=0),
+  kinds={"ax": "object", "axis": "skip"}, ranges={"alpha": (0, 1, False, False)})
 c("stats.mean_se", lambda: dict(x=np.array([[1.0, 2.0], [2.0, 4.0], [3.0, 3.0]]), axis=0), free=("x",),
   low={"axis": -2}, high={"axis": 1})
 c("stats.ci95", lambda: dict(x=np.array([[1.0, 2.0], [2.0, 4.0], [3.0, 3.0]]), axis=0), free=("x",),
@@ -955,7 +966,6 @@ ALLOW = {
     # construction; TabularBatchEnv.step is the checked door for everyone else
     "batched.TabularBatchEnv.step_unchecked": "unchecked by design",
     # drawing functions: they take a Matplotlib Axes and return artists, no numbers to judge
-    "plotting.band": "draws on an Axes",
     "plotting.plot_grid_values": "draws on an Axes",
     "plotting.draw_loop_diagram": "draws a diagram",
     "plotting.draw_method_diagram": "draws a diagram",
