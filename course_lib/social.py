@@ -193,7 +193,7 @@ class BanditToy:
 
         The expression of :meth:`_state` (the same floats as :meth:`g`).
         """
-        p = softmax(np.concatenate([theta, [0.0]]))
+        p = softmax(np.concatenate([theta, [0.0]]), check=False)
         return 0.5 * np.abs(p - self.reference).sum(axis=-1) - self.r0
 
     def _jacobian(self, theta):
@@ -216,7 +216,7 @@ class BanditToy:
         The same expressions as :meth:`grad_f`, :meth:`grad_g` and :meth:`g` (so the same floats);
         :func:`ascend` calls it at every step.
         """
-        p = softmax(np.concatenate([theta, [0.0]]))
+        p = softmax(np.concatenate([theta, [0.0]]), check=False)
         jac = (np.diag(p) - np.outer(p, p))[:, :2]
         return (jac.T @ self.rewards - self.weight_decay * theta, 0.5 * jac.T @ np.sign(p - self.reference),
                 0.5 * np.abs(p - self.reference).sum(axis=-1) - self.r0)

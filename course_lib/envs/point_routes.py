@@ -27,7 +27,6 @@ single environment :class:`PointRoutes` (a :class:`gymnasium.Env`) and the batch
 """
 from __future__ import annotations
 
-import numbers
 
 import gymnasium as gym
 import numpy as np
@@ -211,12 +210,7 @@ class PointRoutesBatch(BatchEnv):
             raise ValueError(f"options must be None (PointRoutesBatch takes no reset options); "
                              f"got {options!r}")
         if seed is not None:
-            if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (numbers.Integral,
-                                                                            np.random.Generator)):
-                raise ArgumentTypeError(f"seed must be None, an int >= 0 or a numpy Generator; got {seed!r}")
-            if not isinstance(seed, np.random.Generator):
-                seed = check_int("seed", seed, low=0)
-            self.rng = as_generator(seed)
+            self.rng = as_generator(seed, name="seed")      # the rng rule, with the argument's name
         self.x = START + self.rng.uniform(-0.05, 0.05, (self.num_envs, 2))
         self._dist = _geodesic(self.x, self.kw["obstacle_radius"])
         self.t = np.zeros(self.num_envs, dtype=np.int64)
