@@ -171,6 +171,7 @@ class TabularBatchEnv(BatchEnv):
         self.cum_P, self.cum_mu0 = np.cumsum(P, axis=2), np.cumsum(mu0)[None, :]
         self.n_states, self.n_actions = S, A
         self.max_steps = max_steps
+        self._continuing = not self.terminal.any() and not max_steps     # the learners' continuing tasks
         self.single_observation_space, self.single_action_space = spaces.Discrete(S), spaces.Discrete(A)
         self.observation_space = spaces.MultiDiscrete(np.full(self.num_envs, S))
         self.action_space = spaces.MultiDiscrete(np.full(self.num_envs, A))
@@ -218,6 +219,10 @@ class TabularBatchEnv(BatchEnv):
         s_next = inverse_cdf(self.cum_P[self.s, a], self.rng.random(self.num_envs), check=False)
         reward = self.reward[self.s, a, s_next]
         self.t += 1
+        if self._continuing:           # no terminal state, no time limit: nothing ends, nothing resets
+            self.s = s_next
+            never = np.zeros(self.num_envs, bool)
+            return s_next.copy(), reward, never, never.copy(), {"final_obs": s_next.copy()}
         terminated = self.terminal[s_next]
         if self.max_steps:
             truncated = ~terminated & (self.t >= self.max_steps)
